@@ -1,0 +1,9 @@
+add_library(amsys_util
+  src/cli.cpp
+  src/config.cpp
+  src/logging.cpp
+  src/signals.cpp
+  src/system.cpp)
+target_include_directories(amsys_util PUBLIC include)
+target_compile_options(amsys_util PRIVATE ${AMSYS_WARNINGS})
+target_link_libraries(amsys_util PUBLIC spdlog::spdlog CLI11::CLI11 yaml-cpp Threads::Threads)

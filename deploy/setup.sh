@@ -1,0 +1,51 @@
+#!/usr/bin/env bash
+# Idempotent set-up: installs the Debian packages amsys needs (only those missing), then
+# configures and builds into build/ (binaries in build/bin/).
+#   deploy/setup.sh               install + build build/
+#   deploy/setup.sh --sanitize    install + build build-asan/ with ASan + UBSan (AMSYS_SANITIZE=ON)
+#   deploy/setup.sh --no-build    install only
+set -euo pipefail
+
+root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
+build_dir="${AMSYS_BUILD_DIR:-$root/build}"
+sanitize=OFF
+do_build=1
+for arg in "$@"; do
+  case "$arg" in
+    --sanitize) sanitize=ON; build_dir="${AMSYS_ASAN_BUILD_DIR:-$root/build-asan}" ;;
+    --no-build) do_build=0 ;;
+    -h|--help) sed -n '2,7p' "$0" | sed 's/^# \{0,1\}//'; exit 0 ;;
+    *) echo "setup.sh: error: unknown argument '$arg' (see --help)" >&2; exit 2 ;;
+  esac
+done
+
+packages=(
+  cmake ninja-build g++ pkg-config git
+  libeigen3-dev libspdlog-dev libcli11-dev libyaml-cpp-dev nlohmann-json3-dev
+  libgtest-dev libgmock-dev libbenchmark-dev
+  libfastrtps-dev fastddsgen cyclonedds-dev cyclonedds-tools
+  python3 python3-matplotlib iproute2 procps
+)
+
+missing=()
+for p in "${packages[@]}"; do
+  if ! dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed"; then
+    missing+=("$p")
+  fi
+done
+if [ "${#missing[@]}" -gt 0 ]; then
+  echo "setup.sh: installing ${missing[*]}"
+  sudo_cmd=()
+  if [ "$(id -u)" -ne 0 ]; then sudo_cmd=(sudo); fi
+  export DEBIAN_FRONTEND=noninteractive
+  "${sudo_cmd[@]}" apt-get update -qq
+  "${sudo_cmd[@]}" apt-get install -y -qq --no-install-recommends "${missing[@]}"
+fi
+
+[ "$do_build" -eq 1 ] || exit 0
+
+if [ ! -f "$build_dir/build.ninja" ]; then
+  cmake -S "$root" -B "$build_dir" -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo \
+    -DAMSYS_SANITIZE="$sanitize"
+fi
+cmake --build "$build_dir" --parallel "${AMSYS_JOBS:-$(nproc)}"
