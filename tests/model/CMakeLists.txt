@@ -1,0 +1,6 @@
+amsys_add_gtest(test_model_params LABEL model SOURCES test_params.cpp LIBS amsys_model
+  TIMEOUT 60)
+target_compile_definitions(test_model_params PRIVATE
+  AMSYS_VEHICLE_YAML="${PROJECT_SOURCE_DIR}/deploy/config/vehicle.yaml")
+amsys_add_gtest(test_model_kinematics LABEL model SOURCES test_kinematics.cpp LIBS amsys_model
+  TIMEOUT 60)
