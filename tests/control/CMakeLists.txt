@@ -1,0 +1,8 @@
+# Tests of issue 4 (label control). Each part appends its own amsys_add_gtest lines.
+
+# Planner core and scenario files (common/planning).
+amsys_add_gtest(test_planning LABEL control
+  SOURCES test_planning_kinematics.cpp test_planning_quintic.cpp test_planning_scenario.cpp
+  LIBS amsys_planning $<$<TARGET_EXISTS:amsys_model>:amsys_model>)
+target_compile_definitions(test_planning PRIVATE AMSYS_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+  $<$<TARGET_EXISTS:amsys_model>:AMSYS_HAVE_MODEL>)
