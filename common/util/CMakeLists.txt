@@ -1,6 +1,7 @@
 add_library(amsys_util
   src/cli.cpp
   src/config.cpp
+  src/csv.cpp
   src/logging.cpp
   src/signals.cpp
   src/system.cpp)

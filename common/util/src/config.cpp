@@ -27,8 +27,8 @@ ConfigNode ConfigNode::load_string(const std::string& text, const std::string& o
     if (!root.IsMap()) throw ConfigError(origin + ": expected a YAML mapping at the top level");
     return ConfigNode(root, origin, "");
   } catch (const YAML::Exception& e) {
-    throw ConfigError(origin + ": invalid YAML at line " + std::to_string(e.mark.line + 1) +
-                      ": " + e.msg);
+    throw ConfigError(origin + ": invalid YAML at line " + std::to_string(e.mark.line + 1) + ": " +
+                      e.msg);
   }
 }
 
@@ -42,7 +42,9 @@ void ConfigNode::fail(const std::string& key, const std::string& problem) const 
   throw ConfigError(file_ + ": key '" + key_path(key) + "': " + problem);
 }
 
-bool ConfigNode::has(const std::string& key) const { return node_.IsMap() && node_[key]; }
+bool ConfigNode::has(const std::string& key) const {
+  return node_.IsMap() && node_[key];
+}
 
 YAML::Node ConfigNode::required(const std::string& key) const {
   if (!node_.IsMap()) fail("", "expected a mapping");

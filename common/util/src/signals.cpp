@@ -25,17 +25,23 @@ void install_shutdown_handlers() {
   std::signal(SIGPIPE, SIG_IGN);
 }
 
-bool shutdown_requested() { return g_requested.load(); }
-int shutdown_signal() { return g_signal.load(); }
-void request_shutdown() { g_requested.store(true); }
+bool shutdown_requested() {
+  return g_requested.load();
+}
+int shutdown_signal() {
+  return g_signal.load();
+}
+void request_shutdown() {
+  g_requested.store(true);
+}
 
 bool wait_for_shutdown(std::chrono::nanoseconds timeout) {
   const auto end = std::chrono::steady_clock::now() + timeout;
   while (!g_requested.load()) {
     const auto now = std::chrono::steady_clock::now();
     if (now >= end) return false;
-    std::this_thread::sleep_for(std::min<std::chrono::nanoseconds>(end - now,
-                                                                    std::chrono::milliseconds(10)));
+    std::this_thread::sleep_for(
+        std::min<std::chrono::nanoseconds>(end - now, std::chrono::milliseconds(10)));
   }
   return true;
 }

@@ -8,9 +8,9 @@ namespace amsys::util {
 
 // Flags every executable takes (DESIGN.md, "Conventions").
 struct CommonOptions {
-  std::string dds;            // fastdds | cyclonedds; empty: AMSYS_DDS, else the default vendor
-  int domain = 0;             // DDS domain id
-  std::string config;         // YAML file; meaning depends on the executable
+  std::string dds;     // fastdds | cyclonedds; empty: AMSYS_DDS, else the default vendor
+  int domain = 0;      // DDS domain id
+  std::string config;  // YAML file; meaning depends on the executable
   std::string log_level = "info";
   std::string dds_interface;  // empty: loopback only
 };
@@ -23,8 +23,8 @@ void add_common_options(CLI::App& app, CommonOptions& options, const std::string
 void add_log_option(CLI::App& app, CommonOptions& options);
 
 // Parses the command line and runs `body`, turning every failure into the project's exit codes:
-// --help prints and returns 0; bad usage or config prints one line "NAME: error: ..." and returns 2;
-// any other exception prints one line and returns 1. Logging is set up from --log-level first.
+// --help prints and returns 0; bad usage or config prints one line "NAME: error: ..." and returns
+// 2; any other exception prints one line and returns 1. Logging is set up from --log-level first.
 int run_main(CLI::App& app, int argc, char** argv, const CommonOptions& options,
              const std::function<int()>& body);
 

@@ -28,7 +28,7 @@ class ConfigNode {
   bool is_map() const { return node_.IsMap(); }
 
   double number(const std::string& key) const;
-  double positive(const std::string& key) const;     // > 0
+  double positive(const std::string& key) const;      // > 0
   double non_negative(const std::string& key) const;  // >= 0
   double number_in(const std::string& key, double lo, double hi) const;
   double number_or(const std::string& key, double fallback) const;
@@ -43,8 +43,8 @@ class ConfigNode {
   template <std::size_t N>
   std::array<double, N> fixed_numbers(const std::string& key) const {
     const std::vector<double> v = numbers(key);
-    if (v.size() != N) fail(key, "expected " + std::to_string(N) + " numbers, got " +
-                                     std::to_string(v.size()));
+    if (v.size() != N)
+      fail(key, "expected " + std::to_string(N) + " numbers, got " + std::to_string(v.size()));
     std::array<double, N> out{};
     for (std::size_t i = 0; i < N; ++i) out[i] = v[i];
     return out;

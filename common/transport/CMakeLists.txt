@@ -1,0 +1,13 @@
+# Vendor-neutral transport with Fast DDS and Cyclone DDS backends. Vendor headers and generated
+# code stay inside this folder's sources (and the idl/ generated libraries).
+add_library(amsys_transport
+  src/common.cpp
+  src/topics.cpp
+  src/net.cpp
+  src/fastdds_backend.cpp
+  src/cyclonedds_backend.cpp)
+target_include_directories(amsys_transport PUBLIC include)
+target_compile_options(amsys_transport PRIVATE ${AMSYS_WARNINGS})
+target_link_libraries(amsys_transport
+  PUBLIC amsys_util nlohmann_json::nlohmann_json
+  PRIVATE amsys_idl_fastdds amsys_idl_cyclonedds)

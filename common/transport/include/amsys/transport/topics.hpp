@@ -1,0 +1,71 @@
+#pragma once
+// The project's topics and their QoS: one table, shared by both backends (DESIGN.md, "Topics and
+// QoS").
+
+#include <chrono>
+#include <cstdint>
+#include <optional>
+#include <span>
+#include <string_view>
+
+#include "amsys/transport/messages.hpp"
+
+namespace amsys::transport {
+
+enum class Reliability : std::uint8_t { best_effort, reliable };
+enum class Durability : std::uint8_t { volatile_, transient_local };
+
+struct Qos {
+  Reliability reliability = Reliability::reliable;
+  int history_depth = 1;  // keep-last depth; 0 means keep-all
+  Durability durability = Durability::volatile_;
+  std::chrono::nanoseconds deadline{0};          // 0: none
+  std::chrono::nanoseconds liveliness_lease{0};  // 0: infinite (automatic liveliness)
+};
+
+enum class TopicId : std::uint8_t {
+  measurement,
+  state_estimate,
+  actuator_command,
+  controller_status,
+  trajectory,
+  task_goal,
+  fault_command,
+  payload_event,
+  plant_fault_state,
+  health,
+  fault_diagnosis,
+  truth,
+  latency_ping,
+  latency_pong,
+};
+
+// How the control loop runs (DESIGN.md, "Time, rates and loop modes"): lockstep makes the
+// control-path topics reliable so that no sample of the loop is ever lost.
+enum class LoopMode : std::uint8_t { realtime, lockstep };
+
+struct TopicSpec {
+  TopicId id;
+  std::string_view name;  // DDS topic name
+  msg::MessageKind kind;  // the message type carried
+  bool control_path;      // measurement, estimate and command: rate = control rate
+  Qos qos;                // realtime-mode QoS; see topic_qos() for lockstep
+  std::string_view rate;  // documentation: expected rate
+};
+
+// All topics, in TopicId order.
+std::span<const TopicSpec> all_topics();
+const TopicSpec& topic_spec(TopicId id);
+// Looks a topic up by its DDS name or by its short name ("measurement" for "amsys/measurement").
+std::optional<TopicId> find_topic(std::string_view name);
+
+// QoS of a topic for a loop mode and control period (deadlines scale with the period).
+Qos topic_qos(TopicId id, LoopMode mode = LoopMode::realtime,
+              std::chrono::nanoseconds control_period = std::chrono::milliseconds(1));
+
+// Deadline of the control-path topics in control periods (DESIGN.md: 3 periods on one host).
+inline constexpr int kControlDeadlinePeriods = 3;
+// Liveliness lease of every writer: a killed service is noticed within this time.
+inline constexpr std::chrono::milliseconds kLivelinessLease{500};
+
+}  // namespace amsys::transport

@@ -1,0 +1,72 @@
+#include <thread>
+
+#include "amsys/transport/transport.hpp"
+#include "amsys/util/errors.hpp"
+#include "amsys/util/system.hpp"
+
+namespace amsys::transport {
+
+Vendor parse_vendor(std::string_view name) {
+  if (name == "fastdds") return Vendor::fastdds;
+  if (name == "cyclonedds") return Vendor::cyclonedds;
+  throw UsageError("unknown DDS vendor '" + std::string(name) +
+                   "' (expected fastdds or cyclonedds)");
+}
+
+std::string_view vendor_name(Vendor vendor) {
+  return vendor == Vendor::fastdds ? "fastdds" : "cyclonedds";
+}
+
+ParticipantConfig make_participant_config(const std::string& dds_flag, int domain,
+                                          const std::string& interface, const std::string& name) {
+  ParticipantConfig config;
+  const std::string env = util::env_or("AMSYS_DDS", "");
+  if (!dds_flag.empty()) {
+    config.vendor = parse_vendor(dds_flag);
+  } else if (!env.empty()) {
+    try {
+      config.vendor = parse_vendor(env);
+    } catch (const UsageError& e) {
+      throw UsageError(std::string("AMSYS_DDS: ") + e.what());
+    }
+  }
+  if (domain < 0 || domain > kMaxDomainId) {
+    throw UsageError("domain id " + std::to_string(domain) + " out of range (0-" +
+                     std::to_string(kMaxDomainId) + ")");
+  }
+  config.domain = domain;
+  config.interface = interface;
+  config.name = name;
+  return config;
+}
+
+std::unique_ptr<Participant> Participant::create(const ParticipantConfig& config) {
+  if (config.domain < 0 || config.domain > kMaxDomainId) {
+    throw UsageError("domain id " + std::to_string(config.domain) + " out of range (0-" +
+                     std::to_string(kMaxDomainId) + ")");
+  }
+  std::unique_ptr<detail::Backend> backend = config.vendor == Vendor::fastdds
+                                                 ? detail::make_fastdds_backend(config)
+                                                 : detail::make_cyclonedds_backend(config);
+  return std::unique_ptr<Participant>(new Participant(config, std::move(backend)));
+}
+
+namespace detail {
+
+bool wait_until(const std::function<bool()>& done, std::chrono::nanoseconds timeout) {
+  const auto end = std::chrono::steady_clock::now() + timeout;
+  while (!done()) {
+    if (std::chrono::steady_clock::now() >= end) return false;
+    std::this_thread::sleep_for(std::chrono::milliseconds(5));
+  }
+  return true;
+}
+
+void check_kind(const TopicSpec& topic, msg::MessageKind kind, const char* type_name) {
+  if (topic.kind != kind) {
+    throw TransportError("topic " + std::string(topic.name) + " does not carry " + type_name);
+  }
+}
+
+}  // namespace detail
+}  // namespace amsys::transport

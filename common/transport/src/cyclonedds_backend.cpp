@@ -1,0 +1,342 @@
+// Cyclone DDS (C API) backend. The only file that includes Cyclone headers, with the generated
+// amsys.h; the message mapping for this vendor is the AMSYS_MESSAGES expansion below.
+#include <dds/dds.h>
+
+#include <atomic>
+#include <mutex>
+#include <new>
+#include <set>
+
+#include "amsys/transport/transport.hpp"
+#include "copy_fields.hpp"
+#include "cyclonedds/amsys.h"
+#include "net.hpp"
+
+namespace amsys::transport::detail {
+namespace {
+
+using ::amsys::transport::detail::copy;  // the field-level overloads
+
+// ---- message mapping --------------------------------------------------------------------------
+#define AMSYS_TO_C(type, name, unit) copy(d.name, s.name);
+#define AMSYS_FROM_C(type, name, unit) copy(d.name, s.name);
+#define AMSYS_C_MAPPING(Type, FIELDS)                                  \
+  [[maybe_unused]] void copy(amsys_dds_##Type& d, const msg::Type& s); \
+  [[maybe_unused]] void copy(msg::Type& d, const amsys_dds_##Type& s); \
+  void copy(amsys_dds_##Type& d, const msg::Type& s) {                 \
+    FIELDS(AMSYS_TO_C)                                                 \
+  }                                                                    \
+  void copy(msg::Type& d, const amsys_dds_##Type& s) {                 \
+    FIELDS(AMSYS_FROM_C)                                               \
+  }
+AMSYS_MESSAGES(AMSYS_C_MAPPING)
+#undef AMSYS_C_MAPPING
+#undef AMSYS_FROM_C
+#undef AMSYS_TO_C
+
+struct CycloneType {
+  const dds_topic_descriptor_t* descriptor;
+  std::size_t vendor_size;
+  void (*to_vendor)(const void* project, void* vendor);
+  void (*from_vendor)(const void* vendor, void* project);
+  std::size_t project_size;
+  void (*construct_project)(void* storage);
+};
+
+#define AMSYS_C_TYPE(Type, FIELDS)                                                           \
+  CycloneType{&amsys_dds_##Type##_desc,                                                      \
+              sizeof(amsys_dds_##Type),                                                      \
+              [](const void* p, void* v) {                                                   \
+                copy(*static_cast<amsys_dds_##Type*>(v), *static_cast<const msg::Type*>(p)); \
+              },                                                                             \
+              [](const void* v, void* p) {                                                   \
+                copy(*static_cast<msg::Type*>(p), *static_cast<const amsys_dds_##Type*>(v)); \
+              },                                                                             \
+              sizeof(msg::Type),                                                             \
+              [](void* p) { new (p) msg::Type{}; }},
+const CycloneType kTypes[] = {AMSYS_MESSAGES(AMSYS_C_TYPE)};
+#undef AMSYS_C_TYPE
+
+const CycloneType& type_of(msg::MessageKind kind) {
+  return kTypes[static_cast<int>(kind)];
+}
+
+// ---- helpers ----------------------------------------------------------------------------------
+void check(dds_return_t rc, const std::string& what) {
+  if (rc < 0) {
+    throw TransportError("cyclonedds: " + what + " failed: " + dds_strretcode(rc));
+  }
+}
+
+dds_entity_t checked(dds_entity_t e, const std::string& what) {
+  check(e, what);
+  return e;
+}
+
+struct QosHandle {
+  dds_qos_t* q = dds_create_qos();
+  ~QosHandle() { dds_delete_qos(q); }
+};
+
+void apply_qos(dds_qos_t* q, const Qos& qos) {
+  dds_qset_reliability(q,
+                       qos.reliability == Reliability::reliable ? DDS_RELIABILITY_RELIABLE
+                                                                : DDS_RELIABILITY_BEST_EFFORT,
+                       DDS_MSECS(100));
+  if (qos.history_depth > 0) {
+    dds_qset_history(q, DDS_HISTORY_KEEP_LAST, qos.history_depth);
+  } else {
+    dds_qset_history(q, DDS_HISTORY_KEEP_ALL, 0);
+  }
+  dds_qset_durability(q, qos.durability == Durability::transient_local
+                             ? DDS_DURABILITY_TRANSIENT_LOCAL
+                             : DDS_DURABILITY_VOLATILE);
+  if (qos.deadline.count() > 0) dds_qset_deadline(q, qos.deadline.count());
+  if (qos.liveliness_lease.count() > 0) {
+    dds_qset_liveliness(q, DDS_LIVELINESS_AUTOMATIC, qos.liveliness_lease.count());
+  }
+  // XCDR1 only: what fastddsgen's plain CDR speaks (docs/architecture.md, "Types on the wire").
+  const dds_data_representation_id_t xcdr1 = DDS_DATA_REPRESENTATION_XCDR1;
+  dds_qset_data_representation(q, 1, &xcdr1);
+}
+
+std::string make_config(const ParticipantConfig& config) {
+  const InterfaceAddress itf = resolve_interface(config.interface);
+  const bool loopback = config.interface.empty();
+  std::string xml = "<CycloneDDS><Domain Id=\"any\"><General><Interfaces>";
+  xml += "<NetworkInterface name=\"" + itf.name + "\"/>";
+  xml += "</Interfaces>";
+  // Loopback has no multicast here: discovery goes by unicast to the participant-index ports.
+  xml +=
+      loopback ? "<AllowMulticast>false</AllowMulticast>" : "<AllowMulticast>spdp</AllowMulticast>";
+  xml += "</General><Discovery>";
+  xml += "<ParticipantIndex>auto</ParticipantIndex>";
+  xml += "<MaxAutoParticipantIndex>40</MaxAutoParticipantIndex>";
+  if (loopback) xml += "<Peers><Peer address=\"127.0.0.1\"/></Peers>";
+  // Short leases: a killed service is noticed well under a second (DESIGN.md).
+  xml += "<LeaseDuration>1s</LeaseDuration><SPDPInterval>200ms</SPDPInterval>";
+  xml += "</Discovery></Domain></CycloneDDS>";
+  return xml;
+}
+
+// ---- entities ---------------------------------------------------------------------------------
+class CycloneParticipant {
+ public:
+  explicit CycloneParticipant(const ParticipantConfig& config) {
+    const std::string xml = make_config(config);
+    const dds_entity_t domain =
+        dds_create_domain(static_cast<dds_domainid_t>(config.domain), xml.c_str());
+    // A second participant of this process on the same domain reuses the first one's domain.
+    if (domain < 0 && domain != DDS_RETCODE_PRECONDITION_NOT_MET) {
+      check(domain, "dds_create_domain(" + std::to_string(config.domain) + ")");
+    }
+    QosHandle qos;
+    dds_qset_entity_name(qos.q, config.name.c_str());
+    participant_ =
+        checked(dds_create_participant(static_cast<dds_domainid_t>(config.domain), qos.q, nullptr),
+                "dds_create_participant");
+  }
+  // The domain stays until the process ends: other participants of this process may share it.
+  ~CycloneParticipant() { dds_delete(participant_); }
+  CycloneParticipant(const CycloneParticipant&) = delete;
+  CycloneParticipant& operator=(const CycloneParticipant&) = delete;
+
+  dds_entity_t handle() const { return participant_; }
+
+  dds_entity_t topic(const TopicSpec& spec) {
+    std::lock_guard lock(mutex_);
+    const std::string name(spec.name);
+    return checked(dds_create_topic(participant_, type_of(spec.kind).descriptor, name.c_str(),
+                                    nullptr, nullptr),
+                   "dds_create_topic(" + name + ")");
+  }
+
+  std::vector<DiscoveredEndpoint> discovered() {
+    std::lock_guard lock(mutex_);
+    if (publications_ == 0) {
+      publications_ = checked(
+          dds_create_reader(participant_, DDS_BUILTIN_TOPIC_DCPSPUBLICATION, nullptr, nullptr),
+          "builtin publication reader");
+      subscriptions_ = checked(
+          dds_create_reader(participant_, DDS_BUILTIN_TOPIC_DCPSSUBSCRIPTION, nullptr, nullptr),
+          "builtin subscription reader");
+      // Builtin readers fill asynchronously; give discovery data a moment to arrive.
+      dds_sleepfor(DDS_MSECS(300));
+    }
+    std::vector<DiscoveredEndpoint> out;
+    read_builtin(publications_, true, out);
+    read_builtin(subscriptions_, false, out);
+    return out;
+  }
+
+ private:
+  static void read_builtin(dds_entity_t reader, bool writers,
+                           std::vector<DiscoveredEndpoint>& out) {
+    constexpr int kMax = 256;
+    void* samples[kMax] = {};
+    dds_sample_info_t infos[kMax];
+    const dds_return_t n =
+        dds_read_mask(reader, samples, infos, kMax, kMax, DDS_ALIVE_INSTANCE_STATE);
+    for (dds_return_t i = 0; i < n; ++i) {
+      if (!infos[i].valid_data) continue;
+      const auto* e = static_cast<const dds_builtintopic_endpoint_t*>(samples[i]);
+      out.push_back(
+          {e->topic_name ? e->topic_name : "", e->type_name ? e->type_name : "", writers});
+    }
+    if (n > 0) dds_return_loan(reader, samples, n);
+  }
+
+  std::mutex mutex_;
+  dds_entity_t participant_ = 0;
+  dds_entity_t publications_ = 0;
+  dds_entity_t subscriptions_ = 0;
+};
+
+class CycloneWriter final : public WriterImpl {
+ public:
+  CycloneWriter(std::shared_ptr<CycloneParticipant> participant, const TopicSpec& spec,
+                const Qos& qos, WriterEvents events)
+      : participant_(std::move(participant)),
+        type_(type_of(spec.kind)),
+        events_(std::move(events)),
+        vendor_sample_(type_.vendor_size) {
+    const dds_entity_t topic = participant_->topic(spec);
+    QosHandle q;
+    apply_qos(q.q, qos);
+    dds_listener_t* listener = dds_create_listener(this);
+    dds_lset_publication_matched(listener, &CycloneWriter::on_matched);
+    dds_lset_offered_deadline_missed(listener, &CycloneWriter::on_deadline);
+    writer_ = dds_create_writer(participant_->handle(), topic, q.q, listener);
+    dds_delete_listener(listener);
+    checked(writer_, "dds_create_writer(" + std::string(spec.name) + ")");
+  }
+  ~CycloneWriter() override { dds_delete(writer_); }
+
+  void write(const void* sample) override {
+    std::lock_guard lock(mutex_);
+    type_.to_vendor(sample, vendor_sample_.data());
+    check(dds_write(writer_, vendor_sample_.data()), "dds_write");
+  }
+  int matched() const override { return matched_.load(); }
+
+ private:
+  static void on_matched(dds_entity_t, const dds_publication_matched_status_t status, void* arg) {
+    auto* self = static_cast<CycloneWriter*>(arg);
+    self->matched_.store(static_cast<int>(status.current_count));
+    if (self->events_.on_matched) self->events_.on_matched(static_cast<int>(status.current_count));
+  }
+  static void on_deadline(dds_entity_t, const dds_offered_deadline_missed_status_t status,
+                          void* arg) {
+    auto* self = static_cast<CycloneWriter*>(arg);
+    if (self->events_.on_deadline_missed) self->events_.on_deadline_missed(status.total_count);
+  }
+
+  std::shared_ptr<CycloneParticipant> participant_;
+  const CycloneType& type_;
+  WriterEvents events_;
+  std::vector<std::byte> vendor_sample_;  // one sample, allocated at creation
+  std::mutex mutex_;
+  std::atomic<int> matched_{0};
+  dds_entity_t writer_ = 0;
+};
+
+class CycloneReader final : public ReaderImpl {
+ public:
+  CycloneReader(std::shared_ptr<CycloneParticipant> participant, const TopicSpec& spec,
+                const Qos& qos, std::function<void(const void*)> on_data, ReaderEvents events)
+      : participant_(std::move(participant)),
+        type_(type_of(spec.kind)),
+        on_data_(std::move(on_data)),
+        events_(std::move(events)),
+        vendor_sample_(type_.vendor_size),
+        project_sample_(type_.project_size) {
+    type_.construct_project(project_sample_.data());
+    const dds_entity_t topic = participant_->topic(spec);
+    QosHandle q;
+    apply_qos(q.q, qos);
+    dds_listener_t* listener = dds_create_listener(this);
+    dds_lset_data_available(listener, &CycloneReader::on_data_available);
+    dds_lset_subscription_matched(listener, &CycloneReader::on_matched);
+    dds_lset_requested_deadline_missed(listener, &CycloneReader::on_deadline);
+    dds_lset_liveliness_changed(listener, &CycloneReader::on_liveliness);
+    reader_ = dds_create_reader(participant_->handle(), topic, q.q, listener);
+    dds_delete_listener(listener);
+    checked(reader_, "dds_create_reader(" + std::string(spec.name) + ")");
+  }
+  ~CycloneReader() override {
+    // Listener callbacks may be running; deleting the reader waits for them to finish.
+    dds_delete(reader_);
+  }
+
+  int matched() const override { return matched_.load(); }
+  int alive_writers() const override { return alive_.load(); }
+
+ private:
+  static void on_data_available(dds_entity_t reader, void* arg) {
+    auto* self = static_cast<CycloneReader*>(arg);
+    void* samples[1] = {self->vendor_sample_.data()};
+    dds_sample_info_t info;
+    while (dds_take(reader, samples, &info, 1, 1) > 0) {
+      if (!info.valid_data || !self->on_data_) continue;
+      self->type_.from_vendor(self->vendor_sample_.data(), self->project_sample_.data());
+      self->on_data_(self->project_sample_.data());
+    }
+  }
+  static void on_matched(dds_entity_t, const dds_subscription_matched_status_t status, void* arg) {
+    auto* self = static_cast<CycloneReader*>(arg);
+    self->matched_.store(static_cast<int>(status.current_count));
+    if (self->events_.on_matched) self->events_.on_matched(static_cast<int>(status.current_count));
+  }
+  static void on_deadline(dds_entity_t, const dds_requested_deadline_missed_status_t status,
+                          void* arg) {
+    auto* self = static_cast<CycloneReader*>(arg);
+    if (self->events_.on_deadline_missed) self->events_.on_deadline_missed(status.total_count);
+  }
+  static void on_liveliness(dds_entity_t, const dds_liveliness_changed_status_t status, void* arg) {
+    auto* self = static_cast<CycloneReader*>(arg);
+    self->alive_.store(static_cast<int>(status.alive_count));
+    if (self->events_.on_liveliness_changed) {
+      self->events_.on_liveliness_changed(static_cast<int>(status.alive_count),
+                                          static_cast<int>(status.not_alive_count));
+    }
+  }
+
+  std::shared_ptr<CycloneParticipant> participant_;
+  const CycloneType& type_;
+  std::function<void(const void*)> on_data_;
+  ReaderEvents events_;
+  std::vector<std::byte> vendor_sample_;   // allocated once; dds_take fills it in place
+  std::vector<std::byte> project_sample_;  // holds a trivially copyable msg:: struct
+  std::atomic<int> matched_{0};
+  std::atomic<int> alive_{0};
+  dds_entity_t reader_ = 0;
+};
+
+class CycloneBackend final : public Backend {
+ public:
+  explicit CycloneBackend(const ParticipantConfig& config)
+      : participant_(std::make_shared<CycloneParticipant>(config)) {}
+
+  std::unique_ptr<WriterImpl> create_writer(const TopicSpec& topic, const Qos& qos,
+                                            WriterEvents events) override {
+    return std::make_unique<CycloneWriter>(participant_, topic, qos, std::move(events));
+  }
+  std::unique_ptr<ReaderImpl> create_reader(const TopicSpec& topic, const Qos& qos,
+                                            std::function<void(const void*)> on_data,
+                                            ReaderEvents events) override {
+    return std::make_unique<CycloneReader>(participant_, topic, qos, std::move(on_data),
+                                           std::move(events));
+  }
+  std::vector<DiscoveredEndpoint> discovered() override { return participant_->discovered(); }
+
+ private:
+  std::shared_ptr<CycloneParticipant> participant_;
+};
+
+}  // namespace
+
+std::unique_ptr<Backend> make_cyclonedds_backend(const ParticipantConfig& config) {
+  return std::make_unique<CycloneBackend>(config);
+}
+
+}  // namespace amsys::transport::detail
