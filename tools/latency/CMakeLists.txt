@@ -1,0 +1,3 @@
+add_executable(amsys-latency amsys_latency.cpp)
+target_compile_options(amsys-latency PRIVATE ${AMSYS_WARNINGS})
+target_link_libraries(amsys-latency PRIVATE amsys_transport amsys_util nlohmann_json::nlohmann_json)

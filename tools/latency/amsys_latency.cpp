@@ -1,0 +1,233 @@
+// amsys-latency ping: round-trip latency between two processes pinned to two cores, each on its
+// own DDS vendor, with the control path's real Measurement and ActuatorCommand as payload.
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <cmath>
+#include <condition_variable>
+#include <cstdio>
+#include <fstream>
+#include <mutex>
+#include <nlohmann/json.hpp>
+#include <thread>
+
+#include "amsys/transport/transport.hpp"
+#include "amsys/util/cli.hpp"
+#include "amsys/util/errors.hpp"
+#include "amsys/util/signals.hpp"
+#include "amsys/util/system.hpp"
+
+namespace {
+
+using namespace amsys;
+using namespace amsys::transport;
+using namespace std::chrono_literals;
+
+constexpr std::uint64_t kStopSeq = ~0ULL;  // tells the pong process to exit
+
+struct PingOptions {
+  std::string ping_dds = "fastdds";
+  std::string pong_dds = "fastdds";
+  double rate = 1000.0;
+  long count = 10000;
+  long warmup = 500;
+  int ping_cpu = 0;
+  int pong_cpu = 1;
+  std::string json_file;
+  bool realtime = false;
+};
+
+double percentile(const std::vector<double>& sorted, double p) {
+  if (sorted.empty()) return NAN;
+  const double rank = p / 100.0 * static_cast<double>(sorted.size() - 1);
+  const auto lo = static_cast<std::size_t>(std::floor(rank));
+  const auto hi = std::min(lo + 1, sorted.size() - 1);
+  return sorted[lo] + (rank - static_cast<double>(lo)) * (sorted[hi] - sorted[lo]);
+}
+
+int run_pong(const util::CommonOptions& o, int cpu, bool realtime) {
+  util::pin_to_cpu(cpu);  // before DDS starts its threads, so they inherit the core
+  if (realtime) util::try_realtime_priority(80);
+  auto participant =
+      Participant::create(make_participant_config(o.dds, o.domain, "", "amsys-latency-pong"));
+  auto writer = participant->writer<msg::LatencyPong>(TopicId::latency_pong);
+  std::atomic<bool> stop{false};
+  std::atomic<std::int64_t> last_ns{util::monotonic_ns()};
+  msg::LatencyPong pong{};
+  auto reader = participant->reader<msg::LatencyPing>(
+      TopicId::latency_ping, {.on_data = [&](const msg::LatencyPing& ping) {
+        last_ns.store(util::monotonic_ns());
+        if (ping.seq == kStopSeq) {
+          stop.store(true);
+          return;
+        }
+        pong.seq = ping.seq;
+        pong.send_ns = ping.send_ns;
+        pong.payload.seq = ping.payload.seq;
+        pong.payload.stamp_ns = ping.payload.stamp_ns;
+        pong.payload.measurement_seq = ping.payload.seq;
+        for (int i = 0; i < 6; ++i) pong.payload.u[i] = ping.payload.q[i];
+        writer->write(pong);
+      }});
+  // Bounded: exits on the stop message, a signal, or 20 s without a ping.
+  while (!stop.load() && !util::shutdown_requested() &&
+         util::monotonic_ns() - last_ns.load() < 20'000'000'000LL) {
+    std::this_thread::sleep_for(10ms);
+  }
+  return kExitOk;
+}
+
+int run_ping(const util::CommonOptions& o, const PingOptions& p, const char* self) {
+  if (p.count <= 0) throw UsageError("--count must be positive");
+  if (p.rate < 0) throw UsageError("--rate must not be negative");
+  parse_vendor(p.ping_dds);
+  parse_vendor(p.pong_dds);
+  const pid_t child = fork();
+  if (child < 0) throw std::runtime_error("fork failed");
+  if (child == 0) {
+    const std::string domain = std::to_string(o.domain), cpu = std::to_string(p.pong_cpu);
+    std::vector<const char*> args{
+        self,           "pong",  "--dds",     p.pong_dds.c_str(), "--domain",
+        domain.c_str(), "--cpu", cpu.c_str(), "--log-level",      o.log_level.c_str()};
+    if (p.realtime) args.push_back("--realtime");
+    args.push_back(nullptr);
+    execv("/proc/self/exe", const_cast<char* const*>(args.data()));
+    _exit(127);
+  }
+  util::pin_to_cpu(p.ping_cpu);
+  if (p.realtime && !util::try_realtime_priority(80)) {
+    std::fprintf(stderr, "amsys-latency: SCHED_FIFO not permitted; running without it\n");
+  }
+  auto participant =
+      Participant::create(make_participant_config(p.ping_dds, o.domain, "", "amsys-latency-ping"));
+  auto writer = participant->writer<msg::LatencyPing>(TopicId::latency_ping);
+  std::mutex m;
+  std::condition_variable cv;
+  std::uint64_t answered = ~0ULL - 1;
+  std::int64_t answered_ns = 0;
+  auto reader = participant->reader<msg::LatencyPong>(
+      TopicId::latency_pong, {.on_data = [&](const msg::LatencyPong& pong) {
+        const std::int64_t now = util::monotonic_ns();
+        std::lock_guard lock(m);
+        answered = pong.seq;
+        answered_ns = now - pong.send_ns;
+        cv.notify_all();
+      }});
+  auto stop_child = [&] {
+    msg::LatencyPing stop{};
+    stop.seq = kStopSeq;
+    for (int i = 0; i < 5; ++i) writer->write(stop);
+    int status = 0;
+    for (int i = 0; i < 300 && waitpid(child, &status, WNOHANG) == 0; ++i) {
+      std::this_thread::sleep_for(10ms);
+    }
+    if (waitpid(child, &status, WNOHANG) == 0) {
+      kill(child, SIGTERM);
+      waitpid(child, &status, 0);
+    }
+  };
+  if (!writer->wait_for_match(10s) || !reader->wait_for_match(10s)) {
+    stop_child();
+    throw std::runtime_error("pong process did not match within 10 s");
+  }
+  const auto period = p.rate > 0 ? std::chrono::duration_cast<std::chrono::nanoseconds>(
+                                       std::chrono::duration<double>(1.0 / p.rate))
+                                 : 0ns;
+  std::vector<double> rtt_us;
+  rtt_us.reserve(static_cast<std::size_t>(p.count));
+  long lost = 0;
+  msg::LatencyPing ping{};
+  for (int i = 0; i < 8; ++i) ping.payload.q[i] = 0.1 * i;
+  auto next = std::chrono::steady_clock::now();
+  const long total = p.warmup + p.count;
+  for (long i = 0; i < total && !util::shutdown_requested(); ++i) {
+    ping.seq = static_cast<std::uint64_t>(i);
+    ping.payload.seq = ping.seq;
+    ping.send_ns = util::monotonic_ns();
+    writer->write(ping);
+    std::unique_lock lock(m);
+    const bool ok = cv.wait_for(lock, 1s, [&] { return answered == ping.seq; });
+    if (i >= p.warmup) {
+      if (ok) {
+        rtt_us.push_back(static_cast<double>(answered_ns) / 1000.0);
+      } else {
+        ++lost;
+      }
+    }
+    lock.unlock();
+    if (period.count() > 0) {
+      next += period;
+      std::this_thread::sleep_until(next);
+    }
+  }
+  stop_child();
+  std::sort(rtt_us.begin(), rtt_us.end());
+  const double pct[] = {50, 90, 99, 99.9};
+  std::printf("amsys-latency ping: %s -> %s, rate %s, cores %d/%d\n", p.ping_dds.c_str(),
+              p.pong_dds.c_str(),
+              p.rate > 0 ? (std::to_string(static_cast<long>(p.rate)) + " Hz").c_str() : "flat-out",
+              p.ping_cpu, p.pong_cpu);
+  std::printf(
+      "samples %zu  lost %ld  round trip [us]: min %.1f  p50 %.1f  p90 %.1f  p99 %.1f  "
+      "p99.9 %.1f  max %.1f\n",
+      rtt_us.size(), lost, rtt_us.empty() ? NAN : rtt_us.front(), percentile(rtt_us, 50),
+      percentile(rtt_us, 90), percentile(rtt_us, 99), percentile(rtt_us, 99.9),
+      rtt_us.empty() ? NAN : rtt_us.back());
+  if (!p.json_file.empty()) {
+    nlohmann::json j{{"ping_dds", p.ping_dds},   {"pong_dds", p.pong_dds}, {"rate_hz", p.rate},
+                     {"samples", rtt_us.size()}, {"lost", lost},           {"warmup", p.warmup},
+                     {"ping_cpu", p.ping_cpu},   {"pong_cpu", p.pong_cpu}};
+    j["rtt_us"] = {{"min", rtt_us.empty() ? NAN : rtt_us.front()},
+                   {"max", rtt_us.empty() ? NAN : rtt_us.back()}};
+    for (double q : pct)
+      j["rtt_us"]["p" + std::to_string(q).substr(0, q < 99.5 ? 2 : 4)] = percentile(rtt_us, q);
+    std::ofstream out(p.json_file);
+    if (!out) throw std::runtime_error("cannot write " + p.json_file);
+    out << j.dump(2) << "\n";
+  }
+  return rtt_us.empty() ? kExitFailure : kExitOk;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  CLI::App app{"DDS round-trip latency between two pinned processes.", "amsys-latency"};
+  app.require_subcommand(1);
+  app.fallthrough();
+  util::CommonOptions options;
+  app.add_option("--domain", options.domain, "DDS domain id, 0-232")->capture_default_str();
+  util::add_log_option(app, options);
+
+  PingOptions p;
+  auto* ping =
+      app.add_subcommand("ping", "ping-pong round trips; prints min/p50/p90/p99/p99.9/max");
+  ping->add_option("--ping-dds", p.ping_dds, "vendor of the ping side: fastdds or cyclonedds")
+      ->capture_default_str();
+  ping->add_option("--pong-dds", p.pong_dds, "vendor of the pong side: fastdds or cyclonedds")
+      ->capture_default_str();
+  ping->add_option("--rate", p.rate, "pings per second; 0: flat-out (next ping on each pong)")
+      ->capture_default_str();
+  ping->add_option("--count", p.count, "measured round trips (warm-up excluded)")
+      ->capture_default_str();
+  ping->add_option("--warmup", p.warmup, "round trips discarded first")->capture_default_str();
+  ping->add_option("--ping-cpu", p.ping_cpu, "core of the ping process")->capture_default_str();
+  ping->add_option("--pong-cpu", p.pong_cpu, "core of the pong process")->capture_default_str();
+  ping->add_option("--json", p.json_file, "also write the figures as JSON to FILE");
+  ping->add_flag("--realtime", p.realtime, "try SCHED_FIFO priority 80 on both sides");
+
+  int pong_cpu = 1;
+  bool pong_rt = false;
+  auto* pong = app.add_subcommand("pong", "the answering side (started by ping)");
+  pong->add_option("--dds", options.dds, "vendor: fastdds or cyclonedds");
+  pong->add_option("--cpu", pong_cpu, "core")->capture_default_str();
+  pong->add_flag("--realtime", pong_rt, "try SCHED_FIFO");
+  pong->group("");  // internal: not listed in --help
+
+  return util::run_main(app, argc, argv, options, [&]() -> int {
+    util::install_shutdown_handlers();
+    make_participant_config("", options.domain, "", "amsys-latency");
+    if (*pong) return run_pong(options, pong_cpu, pong_rt);
+    return run_ping(options, p, argv[0]);
+  });
+}
