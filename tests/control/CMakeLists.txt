@@ -6,3 +6,7 @@ amsys_add_gtest(test_planning LABEL control
   LIBS amsys_planning $<$<TARGET_EXISTS:amsys_model>:amsys_model>)
 target_compile_definitions(test_planning PRIVATE AMSYS_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
   $<$<TARGET_EXISTS:amsys_model>:AMSYS_HAVE_MODEL>)
+
+# amsys-sim's CSV layout, CSV writer and metrics (tools/sim, common/util/csv).
+amsys_add_gtest(test_sim_signals LABEL control SOURCES test_sim_signals.cpp
+  LIBS amsys_sim_signals TIMEOUT 60)

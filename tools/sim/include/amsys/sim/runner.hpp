@@ -1,0 +1,92 @@
+#pragma once
+
+#include <cstdint>
+#include <functional>
+#include <memory>
+#include <optional>
+#include <string>
+
+#include "amsys/control/controller.hpp"
+#include "amsys/control/profile.hpp"
+#include "amsys/model/params.hpp"
+#include "amsys/model/plant.hpp"
+#include "amsys/planning/planner.hpp"
+#include "amsys/planning/scenario.hpp"
+#include "amsys/sim/metrics.hpp"
+#include "amsys/sim/signals.hpp"
+#include "amsys/sim/step_record.hpp"
+
+namespace amsys::sim {
+
+struct RunOptions {
+  std::optional<std::uint64_t> seed;  // unset: the scenario's
+  bool noise = true;                  // false: no sensor noise at all
+  bool faults = true;                 // false: drop fault and fault_clear events (payload stays)
+  int plant_substeps = 1;             // RK4 steps per control period
+  std::string out_dir;                // empty: no CSV files
+  int csv_decimation = 10;            // one CSV row every N steps (metrics use every step)
+  // Called about every 1 % of the run with the fraction done (0…1).
+  std::function<void(double)> progress;
+};
+
+// The arm geometry of the closed-form IK, from the vehicle; throws ConfigError when the vehicle's
+// DH table is not the topology the closed form assumes (CONTROL.md §3, checked by the model's FK).
+planning::ArmGeometry arm_geometry(const model::VehicleParams& params);
+
+// The whole closed loop in one process, stepped like the distributed lockstep mode: at step k the
+// plant's measurement k (plant time t_k = k / rate) and the reference ζ_r(t_k) go to the
+// controller, whose command is held over [t_k, t_k+1] by the plant. Faults and payload events are
+// handed to the plant up front with their plant times (it applies them at the first integration
+// step starting at or after them). Deterministic for a seed.
+class ScenarioRunner {
+ public:
+  ScenarioRunner(const planning::Scenario& scenario, const model::VehicleParams& vehicle,
+                 const control::ControllerProfile& profile, const RunOptions& options);
+
+  // One control step; false when the run is over (all steps done, or diverged).
+  bool step();
+  // Runs to the end; returns the metrics (wall time measured around the loop) and, with
+  // out_dir set, writes the CSV files and metrics.json there.
+  Metrics run();
+
+  bool done() const;
+  std::uint64_t steps_done() const { return k_; }
+  std::uint64_t steps_total() const { return steps_; }
+  const StepRecord& last_record() const { return record_; }
+  const MetricsAccumulator& metrics() const { return metrics_; }
+  const planning::Planner& planner() const { return planner_; }
+  const model::PlantCore& plant() const { return plant_; }
+  const control::Controller& controller() const { return controller_; }
+  const planning::Scenario& scenario() const { return scenario_; }
+  std::uint64_t seed() const { return seed_; }
+  // Goes into metrics.json as "run" (profile, seed, noise, faults, scenario; add file names).
+  nlohmann::json& run_info() { return run_info_; }
+
+  // The limits the command is judged against: the controller's (Table 1).
+  static Vec6 controller_u_min();
+  static Vec6 controller_u_max();
+
+ private:
+  planning::Scenario scenario_;
+  model::VehicleParams vehicle_;
+  RunOptions options_;
+  std::uint64_t seed_;
+  planning::Planner planner_;
+  model::PlantCore plant_;
+  control::Controller controller_;
+  MetricsAccumulator metrics_;
+  std::unique_ptr<SignalRecorder> recorder_;
+  std::vector<planning::ScenarioEvent> clears_;  // fault_clear events, applied between steps
+  std::size_t next_clear_ = 0;
+  std::uint64_t steps_ = 0;
+  std::uint64_t k_ = 0;
+  double dt_ = 1e-3;
+  bool diverged_ = false;
+  StepRecord record_;
+  nlohmann::json run_info_;
+};
+
+// Writes metrics.json (with `run` describing the options) into `dir`.
+void write_metrics_json(const std::string& dir, const Metrics& m, const nlohmann::json& run);
+
+}  // namespace amsys::sim
