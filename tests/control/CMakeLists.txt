@@ -10,3 +10,14 @@ target_compile_definitions(test_planning PRIVATE AMSYS_SOURCE_DIR="${PROJECT_SOU
 # amsys-sim's CSV layout, CSV writer and metrics (tools/sim, common/util/csv).
 amsys_add_gtest(test_sim_signals LABEL control SOURCES test_sim_signals.cpp
   LIBS amsys_sim_signals TIMEOUT 60)
+
+# Closed loop through the scenario runner, and amsys-sim as a program (need controller + plant).
+if(TARGET amsys_sim)
+  amsys_add_gtest(test_sim_closed_loop LABEL control SOURCES test_sim_closed_loop.cpp
+    LIBS amsys_sim TIMEOUT 300)
+  target_compile_definitions(test_sim_closed_loop PRIVATE AMSYS_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+  amsys_add_gtest(test_sim_tool LABEL control SOURCES test_sim_tool.cpp TIMEOUT 300)
+  target_compile_definitions(test_sim_tool PRIVATE AMSYS_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+    AMSYS_SIM_BINARY="$<TARGET_FILE:amsys-sim>")
+  add_dependencies(test_sim_tool amsys-sim)
+endif()

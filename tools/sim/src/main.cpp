@@ -39,7 +39,7 @@ int main(int argc, char** argv) {
   util::CommonOptions common;
   std::string scenario_file, out_dir, profile_name = control::kDefaultProfile, vehicle_file;
   std::uint64_t seed = 0;
-  bool no_noise = false, no_faults = false, quiet = false;
+  bool no_noise = false, no_faults = false, no_payload = false, quiet = false;
   int decimate = 10, substeps = 1;
   app.add_option("--scenario", scenario_file, "scenario file (deploy/scenarios/*.yaml)")
       ->required();
@@ -50,6 +50,7 @@ int main(int argc, char** argv) {
   auto* seed_opt = app.add_option("--seed", seed, "noise seed (default: the scenario's)");
   app.add_flag("--no-noise", no_noise, "no sensor noise");
   app.add_flag("--no-faults", no_faults, "drop the scenario's fault events (payload stays)");
+  app.add_flag("--no-payload", no_payload, "drop the scenario's payload events");
   app.add_option("--config", common.config,
                  "controller profiles file (default: deploy/config/controller.yaml)");
   app.add_option("--vehicle", vehicle_file,
@@ -82,6 +83,7 @@ int main(int argc, char** argv) {
     if (*seed_opt) options.seed = seed;
     options.noise = !no_noise;
     options.faults = !no_faults;
+    options.payload = !no_payload;
     options.plant_substeps = substeps;
     options.out_dir = out_dir;
     options.csv_decimation = decimate;

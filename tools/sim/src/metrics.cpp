@@ -20,7 +20,6 @@ nlohmann::json stats_json(const ErrorStats& s) {
           {"ee_orientation_max_rad", s.rot_max_rad}};
 }
 
-
 const char* kActuators[6] = {"rotor1", "rotor2", "rotor3", "rotor4", "joint1", "joint2"};
 const char* kZeta[6] = {"x", "y", "z", "psi", "theta1", "theta2"};
 

@@ -46,6 +46,21 @@ planning::Planner make_planner(const planning::Scenario& sc, const planning::Arm
   return planner;
 }
 
+// The scenario as run: the events the options drop are gone, so phases and recoveries are only
+// those of events that happen.
+planning::Scenario effective_scenario(const planning::Scenario& sc, const RunOptions& o) {
+  planning::Scenario out = sc;
+  out.events.clear();
+  for (const planning::ScenarioEvent& e : sc.events) {
+    const bool fault =
+        e.type == planning::EventType::kFault || e.type == planning::EventType::kFaultClear;
+    if ((fault && !o.faults) || (!fault && !o.payload)) continue;
+    out.events.push_back(e);
+  }
+  if (!o.noise) out.noise.enabled = false;
+  return out;
+}
+
 }  // namespace
 
 planning::ArmGeometry arm_geometry(const model::VehicleParams& params) {
@@ -81,14 +96,14 @@ Vec6 ScenarioRunner::controller_u_max() {
 ScenarioRunner::ScenarioRunner(const planning::Scenario& scenario,
                                const model::VehicleParams& vehicle,
                                const control::ControllerProfile& profile, const RunOptions& options)
-    : scenario_(scenario),
+    : scenario_(effective_scenario(scenario, options)),
       vehicle_(vehicle),
       options_(options),
       seed_(options.seed.value_or(scenario.seed)),
       planner_(make_planner(scenario, arm_geometry(vehicle))),
       plant_(vehicle, plant_options(scenario, options, seed_)),
       controller_(profile, vehicle),
-      metrics_(scenario, controller_u_min(), controller_u_max()) {
+      metrics_(scenario_, controller_u_min(), controller_u_max()) {
   dt_ = scenario.control_period_s();
   steps_ = static_cast<std::uint64_t>(std::llround(scenario.duration_s / dt_));
   if (std::abs(profile.period_s - dt_) > 1e-12) {
@@ -97,7 +112,7 @@ ScenarioRunner::ScenarioRunner(const planning::Scenario& scenario,
                       profile.name + "' is designed for a period of " +
                       std::to_string(profile.period_s) + " s");
   }
-  for (const planning::ScenarioEvent& e : scenario.events) {
+  for (const planning::ScenarioEvent& e : scenario_.events) {
     switch (e.type) {
       case planning::EventType::kPayloadAttach:
         plant_.schedule_payload_attach(e.time_s, e.payload_kg);
@@ -105,24 +120,22 @@ ScenarioRunner::ScenarioRunner(const planning::Scenario& scenario,
       case planning::EventType::kPayloadRelease:
         plant_.schedule_payload_release(e.time_s);
         break;
-      case planning::EventType::kFault:
-        if (options.faults) {
-          model::FaultSpec f;
-          f.actuator = static_cast<model::Actuator>(e.fault.actuator);
-          f.loss = e.fault.loss;
-          f.drag_ratio_gain = e.fault.drag_ratio_gain;
-          f.start_s = e.time_s;
-          f.ramp_s = e.fault.ramp_s;
-          f.duration_s = std::isfinite(e.fault.duration_s) ? e.fault.duration_s : 0.0;
-          try {
-            plant_.inject_fault(f);
-          } catch (const std::invalid_argument& err) {
-            throw ConfigError(scenario.file + ": fault '" + e.label + "': " + err.what());
-          }
+      case planning::EventType::kFault: {
+        model::FaultSpec f;
+        f.actuator = static_cast<model::Actuator>(e.fault.actuator);
+        f.loss = e.fault.loss;
+        f.drag_ratio_gain = e.fault.drag_ratio_gain;
+        f.start_s = e.time_s;
+        f.ramp_s = e.fault.ramp_s;
+        f.duration_s = std::isfinite(e.fault.duration_s) ? e.fault.duration_s : 0.0;
+        try {
+          plant_.inject_fault(f);
+        } catch (const std::invalid_argument& err) {
+          throw ConfigError(scenario.file + ": fault '" + e.label + "': " + err.what());
         }
-        break;
+      } break;
       case planning::EventType::kFaultClear:
-        if (options.faults) clears_.push_back(e);
+        clears_.push_back(e);
         break;
     }
   }
@@ -135,6 +148,7 @@ ScenarioRunner::ScenarioRunner(const planning::Scenario& scenario,
                {"seed", seed_},
                {"noise", options.noise && scenario.noise.enabled},
                {"faults", options.faults},
+               {"payload", options.payload},
                {"control_rate_hz", scenario.control_rate_hz},
                {"plant_substeps", std::max(1, options.plant_substeps)},
                {"csv_decimation", options.csv_decimation}};

@@ -22,6 +22,7 @@ struct RunOptions {
   std::optional<std::uint64_t> seed;  // unset: the scenario's
   bool noise = true;                  // false: no sensor noise at all
   bool faults = true;                 // false: drop fault and fault_clear events (payload stays)
+  bool payload = true;                // false: drop payload events
   int plant_substeps = 1;             // RK4 steps per control period
   std::string out_dir;                // empty: no CSV files
   int csv_decimation = 10;            // one CSV row every N steps (metrics use every step)
