@@ -7,6 +7,13 @@ amsys_add_gtest(test_planning LABEL control
 target_compile_definitions(test_planning PRIVATE AMSYS_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
   $<$<TARGET_EXISTS:amsys_model>:AMSYS_HAVE_MODEL>)
 
+# Controller core and estimators (common/control, common/estimation).
+amsys_add_gtest(test_control_core LABEL control
+  SOURCES test_control_laguerre.cpp test_control_hildreth.cpp test_control_dob.cpp
+  LIBS amsys_control TIMEOUT 120)
+amsys_add_gtest(test_estimation LABEL control
+  SOURCES test_estimation_estimators.cpp LIBS amsys_estimation TIMEOUT 60)
+
 # amsys-sim's CSV layout, CSV writer and metrics (tools/sim, common/util/csv).
 amsys_add_gtest(test_sim_signals LABEL control SOURCES test_sim_signals.cpp
   LIBS amsys_sim_signals TIMEOUT 60)
