@@ -17,6 +17,9 @@ amsys_add_gtest(test_estimation LABEL control
 # amsys-sim's CSV layout, CSV writer and metrics (tools/sim, common/util/csv).
 amsys_add_gtest(test_sim_signals LABEL control SOURCES test_sim_signals.cpp
   LIBS amsys_sim_signals TIMEOUT 60)
+amsys_add_gtest(test_sim_report LABEL control SOURCES test_sim_report.cpp
+  LIBS amsys_sim_signals TIMEOUT 120)
+target_compile_definitions(test_sim_report PRIVATE AMSYS_REPORT="${CMAKE_BINARY_DIR}/bin/amsys-report")
 
 # Closed loop through the scenario runner, and amsys-sim as a program (need controller + plant).
 if(TARGET amsys_sim)

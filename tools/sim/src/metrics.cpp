@@ -2,7 +2,9 @@
 
 #include <algorithm>
 #include <cmath>
+#include <fstream>
 #include <map>
+#include <stdexcept>
 
 namespace amsys::sim {
 
@@ -279,6 +281,16 @@ Metrics MetricsAccumulator::finish(double wall_time_s) const {
     m.recoveries.push_back(rec);
   }
   return m;
+}
+
+void write_metrics_json(const std::string& dir, const Metrics& m, const nlohmann::json& run) {
+  nlohmann::json j = to_json(m);
+  j["run"] = run;
+  const std::string path = dir + "/metrics.json";
+  std::ofstream f(path);
+  if (!f) throw std::runtime_error(path + ": cannot create file");
+  f << j.dump(2) << '\n';
+  if (!f) throw std::runtime_error(path + ": write error");
 }
 
 }  // namespace amsys::sim

@@ -249,14 +249,4 @@ Metrics ScenarioRunner::run() {
   return m;
 }
 
-void write_metrics_json(const std::string& dir, const Metrics& m, const nlohmann::json& run) {
-  nlohmann::json j = to_json(m);
-  j["run"] = run;
-  const std::string path = dir + "/metrics.json";
-  std::ofstream f(path);
-  if (!f) throw std::runtime_error(path + ": cannot create file");
-  f << j.dump(2) << '\n';
-  if (!f) throw std::runtime_error(path + ": write error");
-}
-
 }  // namespace amsys::sim

@@ -87,6 +87,8 @@ struct Metrics {
 };
 
 nlohmann::json to_json(const Metrics& m);
+// Writes DIR/metrics.json: to_json(m) plus "run" (what was run: profile, seed, files, ...).
+void write_metrics_json(const std::string& dir, const Metrics& m, const nlohmann::json& run);
 
 // Accumulates a run step by step; no allocation per step (buffers sized from the scenario).
 class MetricsAccumulator {

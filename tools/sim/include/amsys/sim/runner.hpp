@@ -87,7 +87,4 @@ class ScenarioRunner {
   nlohmann::json run_info_;
 };
 
-// Writes metrics.json (with `run` describing the options) into `dir`.
-void write_metrics_json(const std::string& dir, const Metrics& m, const nlohmann::json& run);
-
 }  // namespace amsys::sim
