@@ -335,6 +335,10 @@ class CycloneBackend final : public Backend {
 
 }  // namespace
 
+std::string cyclonedds_type_name(msg::MessageKind kind) {
+  return type_of(kind).descriptor->m_typename;
+}
+
 std::unique_ptr<Backend> make_cyclonedds_backend(const ParticipantConfig& config) {
   return std::make_unique<CycloneBackend>(config);
 }

@@ -136,13 +136,13 @@ class FastParticipant final : public fdds::DomainParticipantListener {
     udp->maxInitialPeersRange = 40;
     qos.transport().user_transports.push_back(udp);
     auto& builtin = qos.wire_protocol().builtin;
-    builtin.initialPeersList.push_back(
-        udp_locator(config.interface.empty() ? "127.0.0.1" : itf.ipv4));
-    if (!config.interface.empty()) {
-      rtps::Locator_t multicast;
-      multicast.kind = LOCATOR_KIND_UDPv4;
-      eprosima::fastrtps::rtps::IPLocator::setIPv4(multicast, "239.255.0.1");
+    if (config.interface.empty()) {
+      builtin.initialPeersList.push_back(udp_locator("127.0.0.1"));
+    } else {
+      // On a named interface, discovery also uses the standard SPDP multicast group.
+      const rtps::Locator_t multicast = udp_locator("239.255.0.1");
       builtin.initialPeersList.push_back(multicast);
+      builtin.metatrafficMulticastLocatorList.push_back(multicast);
     }
     builtin.metatrafficUnicastLocatorList.push_back(udp_locator(itf.ipv4));
     qos.wire_protocol().default_unicast_locator_list.push_back(udp_locator(itf.ipv4));
@@ -385,6 +385,10 @@ class FastBackend final : public Backend {
 };
 
 }  // namespace
+
+std::string fastdds_type_name(msg::MessageKind kind) {
+  return fdds::TypeSupport(type_of(kind).make_type()).get_type_name();
+}
 
 std::unique_ptr<Backend> make_fastdds_backend(const ParticipantConfig& config) {
   return std::make_unique<FastBackend>(config);

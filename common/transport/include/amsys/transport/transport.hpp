@@ -110,6 +110,10 @@ class Backend {
 std::unique_ptr<Backend> make_fastdds_backend(const ParticipantConfig& config);
 std::unique_ptr<Backend> make_cyclonedds_backend(const ParticipantConfig& config);
 
+// The type name each vendor's generated code registers (they must match for interop).
+std::string fastdds_type_name(msg::MessageKind kind);
+std::string cyclonedds_type_name(msg::MessageKind kind);
+
 bool wait_until(const std::function<bool()>& done, std::chrono::nanoseconds timeout);
 void check_kind(const TopicSpec& topic, msg::MessageKind kind, const char* type_name);
 

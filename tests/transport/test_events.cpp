@@ -1,0 +1,186 @@
+// Deadline, liveliness and durability behave as the design needs, per vendor and across vendors.
+#include <gtest/gtest.h>
+
+#include <atomic>
+#include <fstream>
+#include <mutex>
+#include <thread>
+
+#include "amsys/transport/message_json.hpp"
+#include "amsys/transport/transport.hpp"
+#include "amsys/util/system.hpp"
+#include "fill.hpp"
+#include "process.hpp"
+
+using namespace amsys;
+using namespace amsys::transport;
+using namespace std::chrono_literals;
+
+namespace {
+
+struct Direction {
+  Vendor writer;
+  Vendor reader;
+};
+const Direction kDirections[] = {{Vendor::fastdds, Vendor::fastdds},
+                                 {Vendor::cyclonedds, Vendor::cyclonedds},
+                                 {Vendor::fastdds, Vendor::cyclonedds},
+                                 {Vendor::cyclonedds, Vendor::fastdds}};
+
+std::string direction_name(const ::testing::TestParamInfo<int>& info) {
+  const Direction d = kDirections[info.param];
+  return std::string(vendor_name(d.writer)) + "_to_" + std::string(vendor_name(d.reader));
+}
+
+std::unique_ptr<Participant> participant_on(Vendor v, int domain) {
+  ParticipantConfig c;
+  c.vendor = v;
+  c.domain = domain;
+  return Participant::create(c);
+}
+
+class Deadline : public ::testing::TestWithParam<int> {};
+
+TEST_P(Deadline, QuietAtOneKilohertzAndFiresWithinThreePeriodsAfterTheWriterStops) {
+  const Direction dir = kDirections[GetParam()];
+  const int domain = 170 + GetParam();
+  auto pw = participant_on(dir.writer, domain);
+  auto pr = participant_on(dir.reader, domain);
+  const auto deadline = topic_qos(TopicId::measurement).deadline;  // 3 control periods
+  std::atomic<std::int64_t> first_miss_ns{0};
+  std::atomic<std::uint64_t> misses{0};
+  std::atomic<std::uint64_t> received{0};
+  std::atomic<bool> stopped{false};
+  std::atomic<std::uint64_t> misses_while_flowing{0};
+  std::atomic<std::uint64_t> genuine_gaps{0};
+  std::atomic<std::int64_t> last_rx_ns{0};
+  auto reader = pr->reader<msg::Measurement>(
+      TopicId::measurement,
+      {.on_data =
+           [&](const msg::Measurement&) {
+             received.fetch_add(1);
+             last_rx_ns.store(util::monotonic_ns());
+           },
+       .events = {
+           .on_deadline_missed =
+               [&](std::uint64_t) {
+                 misses.fetch_add(1);
+                 if (!stopped.load()) {
+                   // Spurious: data was still arriving within the deadline. A longer gap
+                   // (the VM preempting the writer) is a genuine miss, counted apart.
+                   const std::int64_t gap = util::monotonic_ns() - last_rx_ns.load();
+                   if (received.load() <= 200) return;
+                   (gap < deadline.count() ? misses_while_flowing : genuine_gaps).fetch_add(1);
+                 } else {
+                   std::int64_t zero = 0;
+                   first_miss_ns.compare_exchange_strong(zero, util::monotonic_ns());
+                 }
+               },
+           .on_liveliness_changed = {},
+           .on_matched = {}}});
+  auto writer = pw->writer<msg::Measurement>(TopicId::measurement);
+  ASSERT_TRUE(writer->wait_for_match(10s));
+  ASSERT_TRUE(reader->wait_for_match(10s));
+
+  msg::Measurement m{};
+  const int periods = 2500;
+  auto next = std::chrono::steady_clock::now();
+  std::int64_t last_write_ns = 0;
+  for (int i = 0; i < periods; ++i) {
+    m.seq = static_cast<std::uint64_t>(i);
+    writer->write(m);
+    last_write_ns = util::monotonic_ns();
+    next += 1ms;
+    std::this_thread::sleep_until(next);
+  }
+  stopped.store(true);
+  std::this_thread::sleep_for(200ms);
+
+  const double flowing_periods = periods - 200.0;
+  const double spurious = static_cast<double>(misses_while_flowing.load()) / flowing_periods;
+  std::printf(
+      "%s -> %s: received %llu of %d, spurious deadline events %llu (%.3f %% of periods), "
+      "genuine gaps of more than one deadline %llu\n",
+      std::string(vendor_name(dir.writer)).c_str(), std::string(vendor_name(dir.reader)).c_str(),
+      static_cast<unsigned long long>(received.load()), periods,
+      static_cast<unsigned long long>(misses_while_flowing.load()), spurious * 100,
+      static_cast<unsigned long long>(genuine_gaps.load()));
+  EXPECT_GT(received.load(), static_cast<std::uint64_t>(periods * 0.9));
+  EXPECT_LT(spurious, 0.005);
+  ASSERT_GT(first_miss_ns.load(), 0) << "no deadline event after the writer stopped";
+  const auto delay = std::chrono::nanoseconds(first_miss_ns.load() - last_write_ns);
+  std::printf("first deadline event %.2f ms after the last sample (deadline %.1f ms)\n",
+              delay.count() / 1e6, deadline.count() / 1e6);
+  EXPECT_LE(delay, 3 * deadline);
+}
+
+INSTANTIATE_TEST_SUITE_P(AllDirections, Deadline, ::testing::Range(0, 4), direction_name);
+
+class Liveliness : public ::testing::TestWithParam<int> {};
+
+TEST_P(Liveliness, KilledWriterProcessIsReportedLostWithinOneSecond) {
+  const Direction dir = kDirections[GetParam()];
+  const int domain = 180 + GetParam();
+  auto pr = participant_on(dir.reader, domain);
+  std::atomic<int> alive{0};
+  std::atomic<std::int64_t> lost_ns{0};
+  std::atomic<bool> killed{false};
+  auto reader = pr->reader<msg::StateEstimate>(TopicId::state_estimate,
+                                               {.on_data = {},
+                                                .events = {.on_deadline_missed = {},
+                                                           .on_liveliness_changed =
+                                                               [&](int a, int) {
+                                                                 alive.store(a);
+                                                                 if (killed.load() && a == 0) {
+                                                                   std::int64_t zero = 0;
+                                                                   lost_ns.compare_exchange_strong(
+                                                                       zero, util::monotonic_ns());
+                                                                 }
+                                                               },
+                                                           .on_matched = {}}});
+  test::Child writer({test::bin("amsys-topic"), "pub", "state_estimate", "{}", "--rate", "200",
+                      "--count", "0", "--wait", "0", "--dds", std::string(vendor_name(dir.writer)),
+                      "--domain", std::to_string(domain)});
+  for (int i = 0; i < 1000 && alive.load() < 1; ++i) std::this_thread::sleep_for(10ms);
+  ASSERT_EQ(alive.load(), 1) << "writer never became alive";
+  std::this_thread::sleep_for(500ms);
+  killed.store(true);
+  const std::int64_t kill_ns = util::monotonic_ns();
+  writer.signal(SIGKILL);
+  writer.wait();
+  for (int i = 0; i < 300 && lost_ns.load() == 0; ++i) std::this_thread::sleep_for(10ms);
+  ASSERT_GT(lost_ns.load(), 0) << "liveliness loss not reported within 3 s";
+  const double seconds = (lost_ns.load() - kill_ns) / 1e9;
+  std::printf("liveliness lost reported %.3f s after SIGKILL\n", seconds);
+  EXPECT_LT(seconds, 1.0);
+}
+
+INSTANTIATE_TEST_SUITE_P(AllDirections, Liveliness, ::testing::Range(0, 4), direction_name);
+
+class Durability : public ::testing::TestWithParam<int> {};
+
+TEST_P(Durability, LateJoiningReaderInAnotherProcessGetsTheLastSample) {
+  const Direction dir = kDirections[GetParam()];
+  const int domain = 190 + GetParam();
+  auto pw = participant_on(dir.writer, domain);
+  auto writer = pw->writer<msg::PlantFaultState>(TopicId::plant_fault_state);
+  const msg::PlantFaultState first = test::filled<msg::PlantFaultState>(3);
+  const msg::PlantFaultState last = test::filled<msg::PlantFaultState>(7);
+  writer->write(first);
+  writer->write(last);
+  std::this_thread::sleep_for(300ms);
+  const std::string out = ::testing::TempDir() + "late_" + std::to_string(domain) + ".json";
+  test::Child echo(
+      {test::bin("amsys-topic"), "echo", "plant_fault_state", "--json", "--count", "1", "--timeout",
+       "10", "--dds", std::string(vendor_name(dir.reader)), "--domain", std::to_string(domain)},
+      out);
+  ASSERT_EQ(echo.wait(), 0) << "late joiner received nothing";
+  std::ifstream in(out);
+  std::string line;
+  ASSERT_TRUE(std::getline(in, line));
+  EXPECT_EQ(from_json<msg::PlantFaultState>(nlohmann::json::parse(line)), last) << line;
+}
+
+INSTANTIATE_TEST_SUITE_P(AllDirections, Durability, ::testing::Range(0, 4), direction_name);
+
+}  // namespace
