@@ -1,0 +1,70 @@
+// Counts heap allocations made while stepping the plant and evaluating the dynamics: the 1 kHz
+// loop must not allocate (DESIGN.md, "Pinocchio: model and data kept apart").
+#include <gtest/gtest.h>
+
+#include <atomic>
+#include <cstdlib>
+#include <new>
+
+#include "amsys/model/plant.hpp"
+
+// The replacement pair below is malloc/free on both sides; GCC cannot see that through inlining.
+#pragma GCC diagnostic ignored "-Wmismatched-new-delete"
+
+namespace {
+std::atomic<long> g_allocations{0};
+std::atomic<bool> g_counting{false};
+}  // namespace
+
+void* operator new(std::size_t size) {
+  if (g_counting.load(std::memory_order_relaxed)) g_allocations.fetch_add(1);
+  if (void* p = std::malloc(size == 0 ? 1 : size)) return p;
+  throw std::bad_alloc();
+}
+void operator delete(void* p) noexcept {
+  std::free(p);
+}
+void operator delete(void* p, std::size_t) noexcept {
+  std::free(p);
+}
+
+using namespace amsys::model;
+
+TEST(NoAllocation, PlantStepAndDynamicsEvaluationDoNotAllocate) {
+  PlantOptions o;
+  o.substeps = 2;
+  PlantCore plant(default_vehicle_params(), o);
+  FaultSpec f;
+  f.actuator = Actuator::rotor3;
+  f.loss = 0.25;
+  f.start_s = 0.05;
+  f.ramp_s = 0.02;
+  plant.inject_fault(f);
+  plant.schedule_payload_attach(0.03, 0.15);
+  Vec6 u = hover_inputs(default_vehicle_params(), false);
+  u[0] = 9.0;  // exercise the clip counter too
+  DynamicsTerms terms;
+  Vec8 qd = Vec8::Constant(0.3);
+
+  g_allocations = 0;
+  g_counting = true;
+  for (int k = 0; k < 100; ++k) plant.step(u);
+  evaluate_dynamics(default_vehicle_params(), plant.last().q_true, qd, true, plant.gains_now(),
+                    terms);
+  const Vec8 qdd = forward_dynamics(default_vehicle_params(), plant.last().q_true, qd, u, true);
+  g_counting = false;
+
+  EXPECT_EQ(g_allocations.load(), 0);
+  EXPECT_TRUE(qdd.allFinite());
+  EXPECT_TRUE(plant.last().payload_attached);
+  EXPECT_LT(plant.last().gains.thrust_efficiency[2], 1.0);
+}
+
+TEST(NoAllocation, CounterSeesAllocations) {
+  g_allocations = 0;
+  g_counting = true;
+  auto* p = new std::vector<double>(100);
+  g_counting = false;
+  delete p;
+  EXPECT_GE(g_allocations.load(), 1);
+}
