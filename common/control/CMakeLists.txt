@@ -5,7 +5,10 @@ add_library(amsys_control
   src/linalg.cpp
   src/laguerre_mpc.cpp
   src/hildreth.cpp
-  src/disturbance_observer.cpp)
+  src/disturbance_observer.cpp
+  src/allocation.cpp
+  src/profile.cpp
+  src/controller.cpp)
 target_include_directories(amsys_control PUBLIC include)
 target_compile_options(amsys_control PRIVATE ${AMSYS_WARNINGS})
 target_link_libraries(amsys_control PUBLIC Eigen3::Eigen amsys_model amsys_estimation amsys_util)

@@ -64,9 +64,9 @@ TEST(Hildreth, CoupledConstraintsSatisfyKkt) {
       0.5, 0.2, 2;
   const Eigen::VectorXd f = Eigen::Vector3d(-8, -6, -4);
   Eigen::MatrixXd m(3, 3);
-  m << 1, 1, 1,   // η1 + η2 + η3 ≤ 1
-      1, -1, 0,   // η1 - η2 ≤ 0.2
-      -1, 0, 0;   // η1 ≥ -5 (inactive)
+  m << 1, 1, 1,  // η1 + η2 + η3 ≤ 1
+      1, -1, 0,  // η1 - η2 ≤ 0.2
+      -1, 0, 0;  // η1 ≥ -5 (inactive)
   const Eigen::VectorXd g = Eigen::Vector3d(1.0, 0.2, 5.0);
   Eigen::VectorXd eta, lambda;
   const QpResult r = hildreth_solve_dense(e, f, m, g, eta, &lambda);
@@ -78,7 +78,7 @@ TEST(Hildreth, CoupledConstraintsSatisfyKkt) {
   EXPECT_LT(k.complementary, 1e-5);
   EXPECT_GE(r.active, 1);
   EXPECT_LE(r.active, 2);
-  EXPECT_EQ(lambda(2), 0.0);  // the slack constraint carries no multiplier
+  EXPECT_EQ(lambda(2), 0.0);                  // the slack constraint carries no multiplier
   EXPECT_NEAR(m.row(0).dot(eta), 1.0, 1e-5);  // the sum constraint binds
 }
 

@@ -165,8 +165,7 @@ TEST(LaguerreMpc, PredictedInputChangeRowMatchesDirectIntegration) {
   Eigen::RowVectorXd acc = Eigen::RowVectorXd::Zero(d.params.terms);
   for (int i = 0; i < steps; ++i) {
     const double s = (i + 0.5) * h;
-    acc += h * std::exp(d.params.alpha * s) *
-           (matrix_exponential(d.a_l, s) * d.l0).transpose();
+    acc += h * std::exp(d.params.alpha * s) * (matrix_exponential(d.a_l, s) * d.l0).transpose();
   }
   EXPECT_LT((row - acc).norm(), 1e-7 * acc.norm());
 }

@@ -65,7 +65,7 @@ TEST(Estimator, KalmanWithKnownInputTracksADoubleIntegratorWithUnknownDisturbanc
   Estimator est(c);
   const double ts = c.period_s;
   Vec8 q = Vec8::Zero(), qd = Vec8::Zero();
-  Vec8 tau_hover = c.kf_inertia * 2.0;  // a constant known force...
+  Vec8 tau_hover = c.kf_inertia * 2.0;       // a constant known force...
   const Vec8 d_true = Vec8::Constant(-2.0);  // ...balanced by an unknown disturbance
   est.reset(q, tau_hover);
   for (int k = 1; k <= 3000; ++k) {

@@ -109,9 +109,9 @@ OmegaPsi omega_psi_quadrature(const LaguerreParams& p, const Eigen::Matrix3d& q_
     phi_h = matrix_exponential(f, h).topRightCorner(3, nl);
   }
 
-  Eigen::MatrixXd phi_t = Eigen::MatrixXd::Zero(3, nl);         // φ(τ)^T
-  Eigen::MatrixXd e_a = Eigen::MatrixXd::Identity(3, 3);         // e^{A τ}
-  Eigen::MatrixXd e_l = Eigen::MatrixXd::Identity(nl, nl);       // e^{A_l^T τ}
+  Eigen::MatrixXd phi_t = Eigen::MatrixXd::Zero(3, nl);     // φ(τ)^T
+  Eigen::MatrixXd e_a = Eigen::MatrixXd::Identity(3, 3);    // e^{A τ}
+  Eigen::MatrixXd e_l = Eigen::MatrixXd::Identity(nl, nl);  // e^{A_l^T τ}
   Eigen::MatrixXd omega = Eigen::MatrixXd::Zero(nl, nl);
   Eigen::MatrixXd psi = Eigen::MatrixXd::Zero(nl, 3);
   for (long i = 0; i <= steps; ++i) {
@@ -136,10 +136,11 @@ Eigen::Vector3cd eigenvalues_of(const Eigen::Matrix3d& m) {
   Eigen::EigenSolver<Eigen::Matrix3d> es(m, false);
   Eigen::Vector3cd ev = es.eigenvalues();
   // Sorted by real part, then imaginary part, so that printed and compared values are stable.
-  std::sort(ev.data(), ev.data() + 3, [](const std::complex<double>& x, const std::complex<double>& y) {
-    if (x.real() != y.real()) return x.real() < y.real();
-    return x.imag() < y.imag();
-  });
+  std::sort(ev.data(), ev.data() + 3,
+            [](const std::complex<double>& x, const std::complex<double>& y) {
+              if (x.real() != y.real()) return x.real() < y.real();
+              return x.imag() < y.imag();
+            });
   return ev;
 }
 }  // namespace
@@ -150,7 +151,7 @@ LaguerreMpcDesign design_laguerre_mpc(const LaguerreParams& p, OmegaPsiMethod me
   const AxisModel m = augmented_axis_model();
   LaguerreMpcDesign d;
   d.params = p;
-  const Eigen::Matrix3d q = m.c.transpose() * m.c;  // Q = C^T C
+  const Eigen::Matrix3d q = m.c.transpose() * m.c;                            // Q = C^T C
   const Eigen::Matrix<double, 1, 1> r = Eigen::Matrix<double, 1, 1>::Ones();  // R = 1
   const Eigen::Matrix3d a_beta = m.a + p.beta * Eigen::Matrix3d::Identity();
   d.riccati = solve_care(a_beta, m.b, q, r);
@@ -174,8 +175,7 @@ LaguerreMpcDesign design_laguerre_mpc(const LaguerreParams& p, OmegaPsiMethod me
 
 Eigen::RowVectorXd predicted_input_change_row(const LaguerreMpcDesign& d, double tau_s) {
   const int nl = d.params.terms;
-  const Eigen::MatrixXd mm =
-      d.a_l.transpose() + d.params.alpha * Eigen::MatrixXd::Identity(nl, nl);
+  const Eigen::MatrixXd mm = d.a_l.transpose() + d.params.alpha * Eigen::MatrixXd::Identity(nl, nl);
   return d.l0.transpose() * integral_of_exponential(mm, tau_s);
 }
 

@@ -52,7 +52,8 @@ Eigen::MatrixXd solve_care(const Eigen::MatrixXd& a, const Eigen::MatrixXd& b,
   Eigen::MatrixXd ham(2 * n, 2 * n);
   ham << a, -s, -q, -a.transpose();
   Eigen::EigenSolver<Eigen::MatrixXd> es(ham);
-  if (es.info() != Eigen::Success) throw std::runtime_error("solve_care: eigen decomposition failed");
+  if (es.info() != Eigen::Success)
+    throw std::runtime_error("solve_care: eigen decomposition failed");
   Eigen::MatrixXcd x(2 * n, n);
   Eigen::Index cols = 0;
   const double scale = 1.0 + ham.norm();

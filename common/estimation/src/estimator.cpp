@@ -15,7 +15,9 @@ EstimatorKind parse_estimator_kind(const std::string& name) {
   throw std::invalid_argument("unknown estimator '" + name + "' (expected lpf or kf)");
 }
 
-std::string to_string(EstimatorKind kind) { return kind == EstimatorKind::kLpf ? "lpf" : "kf"; }
+std::string to_string(EstimatorKind kind) {
+  return kind == EstimatorKind::kLpf ? "lpf" : "kf";
+}
 
 void validate_estimator_config(const EstimatorConfig& c) {
   auto bad = [](const std::string& what) { throw std::invalid_argument("estimator: " + what); };

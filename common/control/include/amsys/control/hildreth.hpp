@@ -15,14 +15,14 @@ using QpVector = Eigen::Matrix<double, Eigen::Dynamic, 1, 0, kMaxQpConstraints, 
 using QpEta = Eigen::Matrix<double, Eigen::Dynamic, 1, 0, kMaxQpVariables, 1>;
 
 struct HildrethOptions {
-  int max_sweeps = 80;         // Wang uses 38; 80 leaves margin for tight corner cases
-  double tolerance = 1e-10;    // stop when ‖Δλ‖² < tolerance
+  int max_sweeps = 80;            // Wang uses 38; 80 leaves margin for tight corner cases
+  double tolerance = 1e-10;       // stop when ‖Δλ‖² < tolerance
   double active_threshold = 0.0;  // λ_i > threshold counts as an active constraint
 };
 
 struct QpResult {
-  int sweeps = 0;        // Gauss-Seidel sweeps done (0: unconstrained optimum was feasible)
-  int active = 0;        // constraints with λ_i > active_threshold
+  int sweeps = 0;  // Gauss-Seidel sweeps done (0: unconstrained optimum was feasible)
+  int active = 0;  // constraints with λ_i > active_threshold
   bool converged = true;
 };
 
@@ -40,8 +40,9 @@ QpResult hildreth_solve(const Eigen::Ref<const Eigen::MatrixXd>& e_inv,
                         const Eigen::Ref<const Eigen::MatrixXd>& m,
                         const Eigen::Ref<const Eigen::MatrixXd>& h,
                         const Eigen::Ref<const Eigen::VectorXd>& m_eta0,
-                        const Eigen::Ref<const Eigen::VectorXd>& gamma, Eigen::Ref<Eigen::VectorXd> eta,
-                        HildrethWorkspace& work, const HildrethOptions& options = {});
+                        const Eigen::Ref<const Eigen::VectorXd>& gamma,
+                        Eigen::Ref<Eigen::VectorXd> eta, HildrethWorkspace& work,
+                        const HildrethOptions& options = {});
 
 // Convenience for tests and offline use: builds E^-1 and H itself.
 QpResult hildreth_solve_dense(const Eigen::MatrixXd& e, const Eigen::VectorXd& f,

@@ -32,9 +32,9 @@ struct EstimatorConfig {
   model::Vec8 lpf_cutoff = model::Vec8::Constant(100.0);
 
   // kf: q̈ = τ / m + d + w_a,  ḋ = w_d,  y = q + v.
-  model::Vec8 kf_inertia = model::Vec8::Ones();           // m: nominal rigid-body diag M(q0)
-  model::Vec8 kf_accel_noise = model::Vec8::Ones();       // √PSD of w_a, (m/s²)/√Hz
-  model::Vec8 kf_disturbance_noise = model::Vec8::Ones(); // √PSD of w_d, (m/s³)/√Hz
+  model::Vec8 kf_inertia = model::Vec8::Ones();                  // m: nominal rigid-body diag M(q0)
+  model::Vec8 kf_accel_noise = model::Vec8::Ones();              // √PSD of w_a, (m/s²)/√Hz
+  model::Vec8 kf_disturbance_noise = model::Vec8::Ones();        // √PSD of w_d, (m/s³)/√Hz
   model::Vec8 kf_measurement_std = model::Vec8::Constant(5e-3);  // std of v per sample
 };
 
@@ -48,10 +48,10 @@ struct StateEstimate {
 
 // Discrete model and steady-state gain of one Kalman axis (exposed for design reports/tests).
 struct KalmanAxis {
-  Eigen::Matrix3d phi;    // e^{A Ts}
-  Eigen::Vector3d gamma;  // ∫ e^{A s} ds B / m  (input: generalized force)
-  Eigen::Vector3d gain;   // steady-state Kalman gain (measurement update)
-  Eigen::Matrix3d covariance;  // steady-state a-posteriori covariance
+  Eigen::Matrix3d phi;                          // e^{A Ts}
+  Eigen::Vector3d gamma;                        // ∫ e^{A s} ds B / m  (input: generalized force)
+  Eigen::Vector3d gain;                         // steady-state Kalman gain (measurement update)
+  Eigen::Matrix3d covariance;                   // steady-state a-posteriori covariance
   std::array<double, 3> error_pole_magnitudes;  // |z| of eig((I - K H) Φ), ascending
   // Continuous equivalents s = ln(z) / Ts of the error poles, sorted by |s| (rad/s).
   std::array<std::complex<double>, 3> error_poles_s;

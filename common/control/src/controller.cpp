@@ -1,0 +1,301 @@
+#include "amsys/control/controller.hpp"
+
+#include <Eigen/Dense>
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <stdexcept>
+
+#include "amsys/model/dynamics.hpp"
+
+namespace amsys::control {
+
+namespace {
+
+constexpr double kInf = std::numeric_limits<double>::infinity();
+// ζ = [x y z ψ θ1 θ2] in q order.
+constexpr std::array<int, 6> kZetaAxes = {model::kX,   model::kY,      model::kZ,
+                                          model::kPsi, model::kTheta1, model::kTheta2};
+// Rows of w = [f_z, τ_ψ, τ_θ, τ_φ] (the rotor block of B6) in q order.
+constexpr std::array<int, 4> kRotorAxes = {model::kZ, model::kPsi, model::kTheta, model::kPhi};
+
+}  // namespace
+
+AxisMpc::AxisMpc(const LaguerreParams& params, double period_s,
+                 const ConstraintSettings& constraints)
+    : design(design_laguerre_mpc(params)) {
+  const int n = params.terms;
+  k_mpc = design.k_mpc;
+  l0 = design.l0;
+  const Eigen::MatrixXd omega_inv_d = design.omega.ldlt().solve(Eigen::MatrixXd::Identity(n, n));
+  omega_inv = omega_inv_d;
+  const Eigen::MatrixXd eta_gain_d = -omega_inv_d * design.psi;
+  eta_gain = eta_gain_d;
+  instants = constraints.instant_count;
+  Eigen::MatrixXd r(instants, n);
+  for (int j = 0; j < instants; ++j) {
+    // u_k = u_{k-1} + Ts L(0)^T η is what is applied; later instants add the predicted change of
+    // the actual (unweighted) input, CONTROL.md §6.7.
+    r.row(j) = period_s * design.l0.transpose();
+    const double tau = constraints.instants_s[static_cast<std::size_t>(j)];
+    if (tau > 0.0) r.row(j) += predicted_input_change_row(design, tau);
+  }
+  Eigen::MatrixXd m(2 * instants, n);
+  m << r, -r;
+  rows = m;
+  const Eigen::MatrixXd h_d = m * omega_inv_d * m.transpose();
+  h = h_d;
+  const Eigen::MatrixXd rg = m * eta_gain_d;
+  rows_gain = rg;
+}
+
+estimation::EstimatorConfig estimator_config(const ControllerProfile& profile,
+                                             const model::VehicleParams& nominal) {
+  estimation::EstimatorConfig c;
+  c.kind = profile.estimator.kind;
+  c.period_s = profile.period_s;
+  c.measurement_bias = profile.estimator.measurement_bias;
+  c.lpf_cutoff = profile.estimator.lpf_cutoff;
+  // §6.9: the filter's input model uses the nominal rigid-body inertias diag M(q0), not Mn
+  // (with Mn ≫ the true inertia it fails even without noise).
+  c.kf_inertia = model::mass_matrix(nominal, model::Vec8::Zero(), false).diagonal();
+  c.kf_accel_noise = profile.estimator.kf_accel_noise;
+  c.kf_disturbance_noise = profile.estimator.kf_disturbance_noise;
+  c.kf_measurement_std = profile.estimator.kf_measurement_std;
+  return c;
+}
+
+ControllerDesign::ControllerDesign(const ControllerProfile& profile,
+                                   const model::VehicleParams& nominal)
+    : profile_(profile), vehicle_(nominal) {
+  if (!(profile_.period_s > 0.0)) throw std::invalid_argument("controller: period must be > 0");
+  if (profile_.constraints.instant_count < 1 ||
+      profile_.constraints.instant_count > kMaxConstraintInstants) {
+    throw std::invalid_argument("controller: bad number of constraint instants");
+  }
+  for (int i = 0; i < kAxisCount; ++i) {
+    axes_[static_cast<std::size_t>(i)] = AxisMpc(profile_.axes[static_cast<std::size_t>(i)].mpc,
+                                                 profile_.period_s, profile_.constraints);
+  }
+  rigid_inertia_ = model::mass_matrix(vehicle_, model::Vec8::Zero(), false).diagonal();
+  estimator_ = control::estimator_config(profile_, vehicle_);
+  estimation::validate_estimator_config(estimator_);
+  qp_options_.max_sweeps = profile_.constraints.max_sweeps;
+  qp_options_.tolerance = profile_.constraints.tolerance;
+  // eq. (17) is applied block-wise: check that B6 is block diagonal for this vehicle.
+  const model::Mat86 b = model::input_matrix(vehicle_, model::Vec8::Zero());
+  if (b.block<4, 2>(2, 4).norm() > 1e-12 || b.block<2, 4>(6, 0).norm() > 1e-12) {
+    throw std::invalid_argument("controller: B6 is not block diagonal for this vehicle");
+  }
+}
+
+model::Vec8 ControllerDesign::nominal_inertia() const {
+  model::Vec8 v;
+  for (int i = 0; i < kAxisCount; ++i)
+    v(i) = profile_.axes[static_cast<std::size_t>(i)].nominal_inertia;
+  return v;
+}
+
+model::Vec8 ControllerDesign::dob_bandwidth() const {
+  model::Vec8 v;
+  for (int i = 0; i < kAxisCount; ++i)
+    v(i) = profile_.axes[static_cast<std::size_t>(i)].dob_bandwidth;
+  return v;
+}
+
+AxisSolve ControllerDesign::solve_axis(int q_index, const Eigen::Vector3d& x_err, double u_prev,
+                                       double lo, double hi, bool bounded,
+                                       HildrethWorkspace& work) const {
+  const AxisMpc& a = axes_[static_cast<std::size_t>(q_index)];
+  AxisSolve s;
+  s.rate = -a.k_mpc.dot(x_err);  // = L(0)^T η0
+  if (!bounded || !profile_.constraints.enabled) return s;
+  const int n = a.instants;
+  Eigen::Matrix<double, Eigen::Dynamic, 1, 0, AxisMpc::kMaxRows, 1> gamma(2 * n);
+  gamma.head(n).setConstant(hi - u_prev);
+  gamma.tail(n).setConstant(u_prev - lo);
+  Eigen::Matrix<double, Eigen::Dynamic, 1, 0, AxisMpc::kMaxRows, 1> m_eta0(2 * n);
+  m_eta0.noalias() = a.rows_gain * x_err;
+  bool feasible = true;
+  for (int i = 0; i < 2 * n; ++i) feasible = feasible && m_eta0(i) <= gamma(i);
+  if (feasible) return s;
+  AxisMpc::EtaVector eta(a.design.params.terms);
+  eta.noalias() = a.eta_gain * x_err;
+  s.qp = hildreth_solve(a.omega_inv, a.rows, a.h, m_eta0, gamma, eta, work, qp_options_);
+  s.rate = a.l0.dot(eta);
+  return s;
+}
+
+Controller::Controller(const ControllerProfile& profile, const model::VehicleParams& nominal)
+    : Controller(std::make_shared<const ControllerDesign>(profile, nominal)) {}
+
+Controller::Controller(std::shared_ptr<const ControllerDesign> design)
+    : design_(std::move(design)),
+      estimator_(design_->estimator_config()),
+      dob_(design_->nominal_inertia(), design_->dob_bandwidth(), design_->profile().period_s) {
+  qp_work_.k.resize(kMaxQpConstraints);
+  qp_work_.lambda.resize(kMaxQpConstraints);
+  qp_work_.correction.resize(kMaxQpVariables);
+}
+
+void Controller::reset(const model::Vec8& q0) {
+  const model::VehicleParams& v = design_->nominal_vehicle();
+  const ConstraintSettings& c = design_->profile().constraints;
+  // Gravity of the nominal vehicle at q0 and the allocation that balances it (at hover with the
+  // arm hanging: m_tot g / 4 per rotor, zero joint torque).
+  const model::Vec8 g0 = model::gravity_vector(v, q0, false);
+  const model::Mat86 b0 = model::input_matrix(v, q0);
+  const model::Vec6 u0 = allocate(make_allocation(b0), g0).cwiseMax(c.u_min).cwiseMin(c.u_max);
+  tau_applied_ = b0 * u0;
+  estimator_.reset(q0, tau_applied_);
+  dob_.reset(model::Vec8::Zero(), tau_applied_);
+  u_mpc_.setZero();
+  out_ = ControllerOutput{};
+  out_.u = u0;
+  out_.u_unclipped = u0;
+  out_.q_hat = q0;
+  out_.tau_dis_hat = tau_applied_;
+  out_.tau_des = tau_applied_;
+  initialized_ = true;
+}
+
+const ControllerOutput& Controller::step(const ControllerInput& in) {
+  const ControllerDesign& d = *design_;
+  const ControllerProfile& p = d.profile();
+  const ConstraintSettings& c = p.constraints;
+  if (!initialized_) reset(in.q_measured - p.estimator.measurement_bias);
+
+  // 1. Estimator (q̂, q̇̂) with the generalized force of the last applied command.
+  const estimation::StateEstimate& est = estimator_.update(in.q_measured, tau_applied_);
+  const model::Vec8& q = est.q;
+  const model::Vec8& qd = est.qd;
+
+  // 2. DOb, fed with the force the last (saturated) command produced: anti-windup, and actuator
+  //    faults appear in τ̂_dis (the passive fault tolerance).
+  const model::Vec8& tau_dis = dob_.update(qd, tau_applied_);
+
+  // Nominal B(q̂) and the allocation blocks at the estimated attitude.
+  const model::Mat86 b = model::input_matrix(d.nominal_vehicle(), q);
+  const Allocation alloc = make_allocation(b);
+  const model::Vec8 mn = d.nominal_inertia();
+
+  // 3. Per-axis bounds on u_mpc from the actuator limits (docs/control.md, "Constraints").
+  std::array<double, kAxisCount> lo{}, hi{};
+  std::array<bool, kAxisCount> bounded{};
+  lo.fill(-kInf);
+  hi.fill(kInf);
+  bounded.fill(false);
+  if (c.enabled) {
+    // Rotors: F = A w with w = [f_z, τ_ψ, τ_θ, τ_φ]. Reference point: every axis keeps its last
+    // u_mpc with the current DOb estimate. Axis k may move F_j by its share of the margin.
+    Eigen::Vector4d wbar;
+    for (int k = 0; k < 4; ++k) {
+      const int qi = kRotorAxes[static_cast<std::size_t>(k)];
+      wbar(k) = mn(qi) * u_mpc_(qi) + tau_dis(qi);
+    }
+    const Eigen::Vector4d fbar = alloc.rotor_inverse * wbar;
+    for (int k = 0; k < 4; ++k) {
+      const int qi = kRotorAxes[static_cast<std::size_t>(k)];
+      const double share = c.rotor_share[static_cast<std::size_t>(k)];
+      double dlo = -kInf, dhi = kInf;
+      for (int j = 0; j < 4; ++j) {
+        const double a = alloc.rotor_inverse(j, k);
+        if (std::abs(a) < 1e-12) continue;
+        const double down = share * (c.u_min(j) - fbar(j));
+        const double up = share * (c.u_max(j) - fbar(j));
+        if (a > 0.0) {
+          dlo = std::max(dlo, down / a);
+          dhi = std::min(dhi, up / a);
+        } else {
+          dlo = std::max(dlo, up / a);
+          dhi = std::min(dhi, down / a);
+        }
+      }
+      lo[static_cast<std::size_t>(qi)] = u_mpc_(qi) + dlo / mn(qi);
+      hi[static_cast<std::size_t>(qi)] = u_mpc_(qi) + dhi / mn(qi);
+      bounded[static_cast<std::size_t>(qi)] = true;
+    }
+    // Servos: τ_j = Kτ_j u_j exactly, so (Kτ u_min - τ̂)/Mn ≤ u_mpc ≤ (Kτ u_max - τ̂)/Mn.
+    for (int j = 0; j < 2; ++j) {
+      const int qi = model::kTheta1 + j;
+      const double kt = alloc.servo_gain(j);
+      const double t1 = kt * c.u_min(4 + j), t2 = kt * c.u_max(4 + j);
+      lo[static_cast<std::size_t>(qi)] = (std::min(t1, t2) - tau_dis(qi)) / mn(qi);
+      hi[static_cast<std::size_t>(qi)] = (std::max(t1, t2) - tau_dis(qi)) / mn(qi);
+      bounded[static_cast<std::size_t>(qi)] = true;
+    }
+    // x, y: optional tilt bound |f_x|, |f_y| ≤ tan(tilt) f_z (the horizontal forces act only
+    // through the attitude reference of eq. 16).
+    if (c.tilt_limit_rad > 0.0) {
+      const double fz = std::max(wbar(0), 0.0);
+      const double flim = std::tan(c.tilt_limit_rad) * fz;
+      for (int qi : {model::kX, model::kY}) {
+        lo[static_cast<std::size_t>(qi)] = (-flim - tau_dis(qi)) / mn(qi);
+        hi[static_cast<std::size_t>(qi)] = (flim - tau_dis(qi)) / mn(qi);
+        bounded[static_cast<std::size_t>(qi)] = true;
+      }
+    }
+  }
+
+  ControllerOutput& o = out_;
+  o.active_constraints = 0;
+  o.qp_iterations = 0;
+  o.constrained_axes = 0;
+  model::Vec8 u_new = u_mpc_;
+  model::Vec8 tau_des;
+  auto run_axis = [&](int qi, double r, double rd, double rdd) {
+    const std::size_t i = static_cast<std::size_t>(qi);
+    // x = [u_mpc(t - Ts); q̇̂; q̂] (CONTROL.md §6.1), x_s = [q̈_r; q̇_r; q_r] or [0; 0; q_r].
+    Eigen::Vector3d x_err(u_mpc_(qi) - rdd, qd(qi) - rd, q(qi) - r);
+    const AxisSolve s = d.solve_axis(qi, x_err, u_mpc_(qi), lo[i], hi[i], bounded[i], qp_work_);
+    o.active_constraints += s.qp.active;
+    o.qp_iterations += s.qp.sweeps;
+    o.constrained_axes += s.qp.sweeps > 0 ? 1 : 0;
+    // §6.6: u_mpc,k = u_mpc,k-1 + Ts u̇_k.
+    u_new(qi) = u_mpc_(qi) + p.period_s * s.rate;
+    tau_des(qi) = mn(qi) * u_new(qi) + tau_dis(qi);  // τ = Mn u_mpc + τ̂_dis (eq. 9-12)
+  };
+
+  // 4. ζ loop [x y z ψ θ1 θ2].
+  for (std::size_t j = 0; j < kZetaAxes.size(); ++j) {
+    const int qi = kZetaAxes[j];
+    const double rd = p.feedforward ? in.zeta_ref_d(static_cast<Eigen::Index>(j)) : 0.0;
+    const double rdd = p.feedforward ? in.zeta_ref_dd(static_cast<Eigen::Index>(j)) : 0.0;
+    run_axis(qi, in.zeta_ref(static_cast<Eigen::Index>(j)), rd, rdd);
+  }
+
+  // 5. eq. (16): the σ references from the position loop's force request.
+  const AttitudeReference att =
+      attitude_reference(tau_des(model::kX), tau_des(model::kY), tau_des(model::kZ), q(model::kPsi),
+                         p.attitude_reference);
+
+  // 6. σ loop [θ φ].
+  run_axis(model::kTheta, att.theta, 0.0, 0.0);
+  run_axis(model::kPhi, att.phi, 0.0, 0.0);
+
+  // 7. eq. (17) and the last guard.
+  const model::Vec6 u_alloc = allocate(alloc, tau_des);
+  const model::Vec6 u_cmd = u_alloc.cwiseMax(c.u_min).cwiseMin(c.u_max);
+  const bool clipped = (u_cmd - u_alloc).cwiseAbs().maxCoeff() > 0.0;
+
+  u_mpc_ = u_new;
+  tau_applied_.noalias() = b * u_cmd;  // nominal B: what the command should produce
+
+  o.t = in.t;
+  o.measurement_seq = in.measurement_seq;
+  o.u = u_cmd;
+  o.u_unclipped = u_alloc;
+  o.q_hat = q;
+  o.qd_hat = qd;
+  o.tau_dis_hat = tau_dis;
+  o.qdd_des = u_new;
+  o.tau_des = tau_des;
+  o.theta_ref = att.theta;
+  o.phi_ref = att.phi;
+  o.clipped = clipped;
+  if (clipped) ++o.clip_count;
+  ++o.step_count;
+  return o;
+}
+
+}  // namespace amsys::control

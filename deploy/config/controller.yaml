@@ -1,0 +1,261 @@
+# Controller profiles: DOb inner loop + per-axis Laguerre MPC (paper section 3, CONTROL.md 5-6).
+# Loaded by amsys::control::load_controller_profile(file, name); every key is required and
+# unknown keys are refused, naming the key. Units: SI, rad. Axis order q = [x y z psi theta phi
+# theta1 theta2]; input order u = [F1 F2 F3 F4 tau_m1 tau_m2]. docs/control.md explains every
+# change from the paper and shows the designs (amsys-design --profile NAME).
+#
+# Per axis: mn = DOb nominal inertia Mn_i, dob = DOb bandwidth g_i (Q = g/(s+g)), pole = Laguerre
+# scaling pole a = p, terms = b = N, horizon = Tp, alpha = exponential weight, beta = prescribed
+# degree of stability. Q_mpc = C^T C and R_mpc = 1 on every axis (Table 1).
+profiles:
+  paper:
+    description: "Table 1 exactly, lpf estimator (unstable on this vehicle, CONTROL.md 6.9)"
+    period: 0.001            # s; the paper gives no sampling period; 1 kHz as in CONTROL.md 5.3
+    estimator:
+      type: lpf                # the paper's pseudo-derivative velocity filter (CONTROL.md 5.2-5.3)
+      velocity_cutoff: [100, 100, 100, 100, 100, 100, 100, 100]   # Table 1 g_vi, rad/s
+      measurement_bias: [0, 0, 0, 0, 0, 0, 0, 0]   # the paper does not remove the noise mean
+    feedforward: false        # the paper's cost has x_s = [0, 0, r] (eq. 15)
+    attitude_reference: small_angle   # eq. (16) as printed
+    axes:
+      x:
+        mn:      1.2     # Table 1 Mn_zeta(1), kg
+        dob:     2.4     # Table 1 P_zeta(1), rad/s
+        pole:    0.6     # Table 1 a, 1/s
+        terms:   6       # Table 1 b
+        horizon: 70      # Table 1 Tp, s (continuous-time reading, CONTROL.md 6.8)
+        alpha:   10      # Table 1 alpha_mpc_zeta, 1/s
+        beta:    5       # Table 1 beta_mpc_zeta, 1/s
+      y:
+        mn:      1.2     # Table 1 Mn_zeta(2), kg
+        dob:     2.4     # Table 1 P_zeta(2), rad/s
+        pole:    0.6     # Table 1 a, 1/s
+        terms:   6       # Table 1 b
+        horizon: 70      # Table 1 Tp, s (continuous-time reading, CONTROL.md 6.8)
+        alpha:   10      # Table 1 alpha_mpc_zeta, 1/s
+        beta:    5       # Table 1 beta_mpc_zeta, 1/s
+      z:
+        mn:      2       # Table 1 Mn_zeta(3), kg
+        dob:     14.5    # Table 1 P_zeta(3), rad/s
+        pole:    0.6     # Table 1 a, 1/s
+        terms:   6       # Table 1 b
+        horizon: 70      # Table 1 Tp, s (continuous-time reading, CONTROL.md 6.8)
+        alpha:   10      # Table 1 alpha_mpc_zeta, 1/s
+        beta:    5       # Table 1 beta_mpc_zeta, 1/s
+      psi:
+        mn:      0.5     # Table 1 Mn_zeta(4), kg m^2
+        dob:     0.695   # Table 1 P_zeta(4), rad/s
+        pole:    0.6     # Table 1 a, 1/s
+        terms:   6       # Table 1 b
+        horizon: 70      # Table 1 Tp, s (continuous-time reading, CONTROL.md 6.8)
+        alpha:   10      # Table 1 alpha_mpc_zeta, 1/s
+        beta:    5       # Table 1 beta_mpc_zeta, 1/s
+      theta:
+        mn:      0.5     # Table 1 Mn_sigma(1), kg m^2
+        dob:     1.3     # Table 1 P_sigma(1), rad/s
+        pole:    0.6     # Table 1 a, 1/s
+        terms:   6       # Table 1 b
+        horizon: 70      # Table 1 Tp, s (continuous-time reading, CONTROL.md 6.8)
+        alpha:   15      # Table 1 alpha_mpc_sigma, 1/s
+        beta:    10      # Table 1 beta_mpc_sigma, 1/s
+      phi:
+        mn:      0.5     # Table 1 Mn_sigma(2), kg m^2
+        dob:     0.76    # Table 1 P_sigma(2), rad/s
+        pole:    0.6     # Table 1 a, 1/s
+        terms:   6       # Table 1 b
+        horizon: 70      # Table 1 Tp, s (continuous-time reading, CONTROL.md 6.8)
+        alpha:   15      # Table 1 alpha_mpc_sigma, 1/s
+        beta:    10      # Table 1 beta_mpc_sigma, 1/s
+      theta1:
+        mn:      0.005   # Table 1 Mn_zeta(5), kg m^2
+        dob:     19.5    # Table 1 P_zeta(5), rad/s
+        pole:    0.6     # Table 1 a, 1/s
+        terms:   6       # Table 1 b
+        horizon: 70      # Table 1 Tp, s (continuous-time reading, CONTROL.md 6.8)
+        alpha:   10      # Table 1 alpha_mpc_zeta, 1/s
+        beta:    5       # Table 1 beta_mpc_zeta, 1/s
+      theta2:
+        mn:      0.005   # Table 1 Mn_zeta(6), kg m^2
+        dob:     4.5     # Table 1 P_zeta(6), rad/s
+        pole:    0.6     # Table 1 a, 1/s
+        terms:   6       # Table 1 b
+        horizon: 70      # Table 1 Tp, s (continuous-time reading, CONTROL.md 6.8)
+        alpha:   10      # Table 1 alpha_mpc_zeta, 1/s
+        beta:    5       # Table 1 beta_mpc_zeta, 1/s
+    constraints:
+      enabled: true            # Table 1 limits inside the MPC (Hildreth QP, CONTROL.md 6.7)
+      u_min: [0, 0, 0, 0, -0.7, -0.4]   # Table 1 u_min (N, N m)
+      u_max: [6, 6, 6, 6, 0.7, 0.4]     # Table 1 u_max (N, N m); 6 N < the 8 N physical rotor limit
+      instants: [0]            # Wang's basic scheme: bounds on the applied input only
+      rotor_share: [0.4, 0.2, 0.2, 0.2] # [z, psi, theta, phi] shares of each rotor's margin per step; sum 1: jointly feasible (docs/control.md)
+      tilt_limit: 0            # rad; the paper bounds only the actuators
+      max_sweeps: 80           # Hildreth sweeps (Wang's code uses 38)
+      tolerance: 1.0e-10       # Hildreth stop: |d lambda|^2
+  paper-stable:
+    description: "Table 1 with the x/y loops slowed (beta_xy = 1) for time-scale separation"
+    period: 0.001            # s; as paper
+    estimator:
+      type: lpf                # the paper's pseudo-derivative velocity filter (CONTROL.md 5.2-5.3)
+      velocity_cutoff: [100, 100, 100, 100, 100, 100, 100, 100]   # Table 1 g_vi, rad/s
+      measurement_bias: [0, 0, 0, 0, 0, 0, 0, 0]   # the paper does not remove the noise mean
+    feedforward: false        # as paper
+    attitude_reference: small_angle   # as paper
+    axes:
+      x:
+        mn:      1.2     # Table 1 Mn_zeta(1), kg
+        dob:     2.4     # Table 1 P_zeta(1), rad/s
+        pole:    0.6     # Table 1 a, 1/s
+        terms:   6       # Table 1 b
+        horizon: 70      # Table 1 Tp, s (continuous-time reading, CONTROL.md 6.8)
+        alpha:   10      # Table 1 alpha_mpc_zeta, 1/s
+        beta:    1       # CHANGED from 5: time-scale separation from the slow attitude loop (CONTROL.md 6.9)
+      y:
+        mn:      1.2     # Table 1 Mn_zeta(2), kg
+        dob:     2.4     # Table 1 P_zeta(2), rad/s
+        pole:    0.6     # Table 1 a, 1/s
+        terms:   6       # Table 1 b
+        horizon: 70      # Table 1 Tp, s (continuous-time reading, CONTROL.md 6.8)
+        alpha:   10      # Table 1 alpha_mpc_zeta, 1/s
+        beta:    1       # CHANGED from 5: time-scale separation from the slow attitude loop (CONTROL.md 6.9)
+      z:
+        mn:      2       # Table 1 Mn_zeta(3), kg
+        dob:     14.5    # Table 1 P_zeta(3), rad/s
+        pole:    0.6     # Table 1 a, 1/s
+        terms:   6       # Table 1 b
+        horizon: 70      # Table 1 Tp, s (continuous-time reading, CONTROL.md 6.8)
+        alpha:   10      # Table 1 alpha_mpc_zeta, 1/s
+        beta:    5       # Table 1 beta_mpc_zeta, 1/s
+      psi:
+        mn:      0.5     # Table 1 Mn_zeta(4), kg m^2
+        dob:     0.695   # Table 1 P_zeta(4), rad/s
+        pole:    0.6     # Table 1 a, 1/s
+        terms:   6       # Table 1 b
+        horizon: 70      # Table 1 Tp, s (continuous-time reading, CONTROL.md 6.8)
+        alpha:   10      # Table 1 alpha_mpc_zeta, 1/s
+        beta:    5       # Table 1 beta_mpc_zeta, 1/s
+      theta:
+        mn:      0.5     # Table 1 Mn_sigma(1), kg m^2
+        dob:     1.3     # Table 1 P_sigma(1), rad/s
+        pole:    0.6     # Table 1 a, 1/s
+        terms:   6       # Table 1 b
+        horizon: 70      # Table 1 Tp, s (continuous-time reading, CONTROL.md 6.8)
+        alpha:   15      # Table 1 alpha_mpc_sigma, 1/s
+        beta:    10      # Table 1 beta_mpc_sigma, 1/s
+      phi:
+        mn:      0.5     # Table 1 Mn_sigma(2), kg m^2
+        dob:     0.76    # Table 1 P_sigma(2), rad/s
+        pole:    0.6     # Table 1 a, 1/s
+        terms:   6       # Table 1 b
+        horizon: 70      # Table 1 Tp, s (continuous-time reading, CONTROL.md 6.8)
+        alpha:   15      # Table 1 alpha_mpc_sigma, 1/s
+        beta:    10      # Table 1 beta_mpc_sigma, 1/s
+      theta1:
+        mn:      0.005   # Table 1 Mn_zeta(5), kg m^2
+        dob:     19.5    # Table 1 P_zeta(5), rad/s
+        pole:    0.6     # Table 1 a, 1/s
+        terms:   6       # Table 1 b
+        horizon: 70      # Table 1 Tp, s (continuous-time reading, CONTROL.md 6.8)
+        alpha:   10      # Table 1 alpha_mpc_zeta, 1/s
+        beta:    5       # Table 1 beta_mpc_zeta, 1/s
+      theta2:
+        mn:      0.005   # Table 1 Mn_zeta(6), kg m^2
+        dob:     4.5     # Table 1 P_zeta(6), rad/s
+        pole:    0.6     # Table 1 a, 1/s
+        terms:   6       # Table 1 b
+        horizon: 70      # Table 1 Tp, s (continuous-time reading, CONTROL.md 6.8)
+        alpha:   10      # Table 1 alpha_mpc_zeta, 1/s
+        beta:    5       # Table 1 beta_mpc_zeta, 1/s
+    constraints:
+      enabled: true            # Table 1 limits inside the MPC (Hildreth QP, CONTROL.md 6.7)
+      u_min: [0, 0, 0, 0, -0.7, -0.4]   # Table 1 u_min (N, N m)
+      u_max: [6, 6, 6, 6, 0.7, 0.4]     # Table 1 u_max (N, N m); 6 N < the 8 N physical rotor limit
+      instants: [0]            # Wang's basic scheme: bounds on the applied input only
+      rotor_share: [0.4, 0.2, 0.2, 0.2] # [z, psi, theta, phi] shares of each rotor's margin per step; sum 1: jointly feasible (docs/control.md)
+      tilt_limit: 0            # rad; the paper bounds only the actuators
+      max_sweeps: 80           # Hildreth sweeps (Wang's code uses 38)
+      tolerance: 1.0e-10       # Hildreth stop: |d lambda|^2
+  tuned:
+    description: "DOb + Laguerre MPC redesigned: kf estimator, feedforward, sigma loop as a whole, LQR-matched poles"
+    period: 0.001            # s; as paper
+    estimator:
+      type: kf                 # per-axis Kalman filter on [q, qd, d] with the known input (CONTROL.md 6.9)
+      accel_noise: [0, 0, 0, 0, 0, 0, 0, 0]          # (m/s^2)/sqrt(Hz); all model error goes into d
+      disturbance_noise: [4, 4, 4, 4, 30, 30, 30, 30]   # random walk of d, (m/s^3)/sqrt(Hz): error poles ~30 rad/s (x y z psi), ~60 rad/s (theta phi joints)
+      measurement_std: [5.0e-3, 5.0e-3, 5.0e-3, 5.0e-3, 5.0e-3, 5.0e-3, 5.0e-3, 5.0e-3]   # paper noise std
+      measurement_bias: [1.0e-3, 1.0e-3, 1.0e-3, 1.0e-3, 1.0e-3, 1.0e-3, 1.0e-3, 1.0e-3]   # paper noise mean, removed as a calibrated offset
+    feedforward: true        # x_s = [qdd_r, qd_r, q_r] from the quintic (CONTROL.md 6.6)
+    attitude_reference: small_angle   # as paper (exact form did not matter, CONTROL.md 6.9)
+    axes:
+      x:
+        mn:      1.2     # Table 1 Mn_zeta(1), kg
+        dob:     2.4     # Table 1 P_zeta(1), rad/s
+        pole:    14      # alpha + 2 beta: the LQR-matched design (CONTROL.md 6.8)
+        terms:   6       # Table 1 b
+        horizon: 70      # Table 1 Tp, s (continuous-time reading, CONTROL.md 6.8)
+        alpha:   10      # Table 1 alpha_mpc_zeta, 1/s
+        beta:    2       # CHANGED: poles near -4, five times below the attitude loop (CONTROL.md 6.9)
+      y:
+        mn:      1.2     # Table 1 Mn_zeta(2), kg
+        dob:     2.4     # Table 1 P_zeta(2), rad/s
+        pole:    14      # alpha + 2 beta: the LQR-matched design (CONTROL.md 6.8)
+        terms:   6       # Table 1 b
+        horizon: 70      # Table 1 Tp, s (continuous-time reading, CONTROL.md 6.8)
+        alpha:   10      # Table 1 alpha_mpc_zeta, 1/s
+        beta:    2       # CHANGED: poles near -4, five times below the attitude loop (CONTROL.md 6.9)
+      z:
+        mn:      2       # Table 1 Mn_zeta(3), kg
+        dob:     14.5    # Table 1 P_zeta(3), rad/s
+        pole:    0.6     # Table 1 a, 1/s
+        terms:   6       # Table 1 b
+        horizon: 70      # Table 1 Tp, s (continuous-time reading, CONTROL.md 6.8)
+        alpha:   10      # Table 1 alpha_mpc_zeta, 1/s
+        beta:    5       # Table 1 beta_mpc_zeta, 1/s
+      psi:
+        mn:      0.5     # Table 1 Mn_zeta(4), kg m^2
+        dob:     0.695   # Table 1 P_zeta(4), rad/s
+        pole:    0.6     # Table 1 a, 1/s
+        terms:   6       # Table 1 b
+        horizon: 70      # Table 1 Tp, s (continuous-time reading, CONTROL.md 6.8)
+        alpha:   10      # Table 1 alpha_mpc_zeta, 1/s
+        beta:    5       # Table 1 beta_mpc_zeta, 1/s
+      theta:
+        mn:      0.016   # CHANGED: about the true roll/pitch inertia with the arm hanging (CONTROL.md 2.3); the DOb absorbs the payload
+        dob:     30      # CHANGED: fast enough to cancel rotor faults quickly (CONTROL.md 6.9)
+        pole:    35      # CHANGED: alpha + 2 beta, the LQR gain [60, 1200, 8000]
+        terms:   6       # Table 1 b
+        horizon: 70      # Table 1 Tp, s (continuous-time reading, CONTROL.md 6.8)
+        alpha:   15      # Table 1 alpha_mpc_sigma, 1/s
+        beta:    10      # Table 1 beta_mpc_sigma, 1/s
+      phi:
+        mn:      0.016   # CHANGED: about the true roll/pitch inertia with the arm hanging (CONTROL.md 2.3); the DOb absorbs the payload
+        dob:     30      # CHANGED: fast enough to cancel rotor faults quickly (CONTROL.md 6.9)
+        pole:    35      # CHANGED: alpha + 2 beta, the LQR gain [60, 1200, 8000]
+        terms:   6       # Table 1 b
+        horizon: 70      # Table 1 Tp, s (continuous-time reading, CONTROL.md 6.8)
+        alpha:   15      # Table 1 alpha_mpc_sigma, 1/s
+        beta:    10      # Table 1 beta_mpc_sigma, 1/s
+      theta1:
+        mn:      0.005   # Table 1 Mn_zeta(5), kg m^2
+        dob:     30      # CHANGED: joint DOb ~30 rad/s (CONTROL.md 6.9)
+        pole:    20      # CHANGED: alpha + 2 beta, the LQR gain [30, 300, 1000]
+        terms:   6       # Table 1 b
+        horizon: 70      # Table 1 Tp, s (continuous-time reading, CONTROL.md 6.8)
+        alpha:   10      # Table 1 alpha_mpc_zeta, 1/s
+        beta:    5       # Table 1 beta_mpc_zeta, 1/s
+      theta2:
+        mn:      0.005   # Table 1 Mn_zeta(6), kg m^2
+        dob:     30      # CHANGED: joint DOb ~30 rad/s (CONTROL.md 6.9)
+        pole:    20      # CHANGED: alpha + 2 beta, the LQR gain [30, 300, 1000]
+        terms:   6       # Table 1 b
+        horizon: 70      # Table 1 Tp, s (continuous-time reading, CONTROL.md 6.8)
+        alpha:   10      # Table 1 alpha_mpc_zeta, 1/s
+        beta:    5       # Table 1 beta_mpc_zeta, 1/s
+    constraints:
+      enabled: true            # Table 1 limits inside the MPC (Hildreth QP, CONTROL.md 6.7)
+      u_min: [0, 0, 0, 0, -0.7, -0.4]   # Table 1 u_min (N, N m)
+      u_max: [6, 6, 6, 6, 0.7, 0.4]     # Table 1 u_max (N, N m)
+      instants: [0, 0.01, 0.03]   # s; also bound the predicted input 10 and 30 ms ahead (CONTROL.md 6.7)
+      rotor_share: [0.4, 0.2, 0.2, 0.2] # [z, psi, theta, phi] shares of each rotor's margin per step; sum 1: jointly feasible
+      tilt_limit: 0.35         # rad; keeps the eq. (16) small-angle reference in its valid range
+      max_sweeps: 80           # Hildreth sweeps
+      tolerance: 1.0e-10       # Hildreth stop: |d lambda|^2
