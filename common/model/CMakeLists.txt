@@ -11,3 +11,14 @@ add_library(amsys_model
 target_include_directories(amsys_model PUBLIC include)
 target_compile_options(amsys_model PRIVATE ${AMSYS_WARNINGS})
 target_link_libraries(amsys_model PUBLIC Eigen3::Eigen amsys_util)
+
+# amsys-model: the inspection tool (source kept with the other tools).
+add_executable(amsys-model ${PROJECT_SOURCE_DIR}/tools/model/amsys_model.cpp)
+target_compile_options(amsys-model PRIVATE ${AMSYS_WARNINGS})
+target_link_libraries(amsys-model PRIVATE amsys_model amsys_util nlohmann_json::nlohmann_json)
+
+if(AMSYS_BUILD_BENCHMARKS)
+  add_executable(bench_model bench/bench_model.cpp)
+  target_compile_options(bench_model PRIVATE ${AMSYS_WARNINGS})
+  target_link_libraries(bench_model PRIVATE amsys_model benchmark::benchmark)
+endif()

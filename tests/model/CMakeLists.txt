@@ -11,3 +11,9 @@ amsys_add_gtest(test_model_plant LABEL model SOURCES test_plant.cpp LIBS amsys_m
   TIMEOUT 120)
 amsys_add_gtest(test_model_no_allocation LABEL model SOURCES test_no_allocation.cpp
   LIBS amsys_model TIMEOUT 60)
+amsys_add_gtest(test_model_tool LABEL model SOURCES test_model_tool.cpp
+  LIBS amsys_model nlohmann_json::nlohmann_json TIMEOUT 60)
+add_dependencies(test_model_tool amsys-model)
+target_compile_definitions(test_model_tool PRIVATE
+  AMSYS_MODEL_EXE="$<TARGET_FILE:amsys-model>"
+  AMSYS_VEHICLE_YAML="${PROJECT_SOURCE_DIR}/deploy/config/vehicle.yaml")
