@@ -1,0 +1,330 @@
+#include "amsys/record/sim_layout.hpp"
+
+#include <cmath>
+#include <limits>
+
+#include "amsys/model/kinematics.hpp"
+#include "amsys/planning/kinematics.hpp"
+
+namespace amsys::record {
+
+namespace {
+
+constexpr std::size_t kSlots = 4096;
+// A best-effort status, or the truth of the next step, is given up on after this many newer
+// commands or steps.
+constexpr std::uint64_t kPartLag = 50;
+constexpr double kNan = std::numeric_limits<double>::quiet_NaN();
+
+template <int N, class A>
+Eigen::Matrix<double, N, 1> vec(const A& a) {
+  Eigen::Matrix<double, N, 1> v;
+  for (int i = 0; i < N; ++i) v[i] = static_cast<double>(a[static_cast<std::size_t>(i)]);
+  return v;
+}
+
+model::Vec8 q_of_zeta(const sim::Vec6& zeta) {
+  model::Vec8 q;
+  q << zeta[0], zeta[1], zeta[2], zeta[3], 0.0, 0.0, zeta[4], zeta[5];
+  return q;
+}
+
+}  // namespace
+
+nlohmann::json SimLayoutCounts::to_json() const {
+  return {{"steps", steps},
+          {"skipped_steps", skipped},
+          {"late_samples", late},
+          {"carried",
+           {{"measurement", carried_measurement},
+            {"estimate", carried_estimate},
+            {"command", carried_command},
+            {"controller_status", carried_status}}},
+          {"trajectory_segments", trajectory_segments}};
+}
+
+SimLayoutWriter::SimLayoutWriter(SimLayoutOptions options)
+    : options_(std::move(options)), slots_(kSlots) {
+  files_ = std::make_unique<sim::SignalRecorder>(options_.dir, options_.decimation);
+  if (options_.scenario) {
+    metrics_ = std::make_unique<sim::MetricsAccumulator>(*options_.scenario, options_.u_min,
+                                                         options_.u_max);
+    // As planning::Planner starts: hold the initial ζ from t = 0.
+    trajectory_.add(planning::TrajectorySegment::hold(0.0, options_.scenario->initial_zeta));
+  }
+}
+
+SimLayoutWriter::~SimLayoutWriter() {
+  try {
+    finish({}, 0.0);
+  } catch (...) {
+    // finish() explicitly to see errors
+  }
+}
+
+void SimLayoutWriter::note_seq(std::uint64_t seq) {
+  if (seq > newest_) newest_ = seq;
+}
+
+SimLayoutWriter::Slot* SimLayoutWriter::slot_for(std::uint64_t seq) {
+  if (!next_) next_ = seq;
+  if (seq < *next_) {
+    ++counts_.late;
+    return nullptr;
+  }
+  if (seq >= *next_ + slots_.size()) {
+    // No room: the oldest steps leave with what they have; past the newest nothing is pending.
+    while (*next_ <= newest_ && seq >= *next_ + slots_.size()) emit_next();
+    if (seq >= *next_ + slots_.size()) next_ = seq - slots_.size() + 1;
+  }
+  Slot& s = slots_[seq % slots_.size()];
+  if (!s.used || s.seq != seq) {
+    s = Slot{};
+    s.used = true;
+    s.seq = seq;
+  }
+  note_seq(seq);
+  return &s;
+}
+
+void SimLayoutWriter::on(const msg::Truth& m) {
+  std::lock_guard lock(mutex_);
+  if (finished_) return;
+  if (Slot* s = slot_for(m.seq)) {
+    s->truth = m;
+    s->has_truth = true;
+  }
+  drain(false);
+}
+
+void SimLayoutWriter::on(const msg::Measurement& m) {
+  std::lock_guard lock(mutex_);
+  if (finished_) return;
+  if (Slot* s = slot_for(m.seq)) {
+    s->measurement = m;
+    s->has_measurement = true;
+  }
+  drain(false);
+}
+
+void SimLayoutWriter::on(const msg::StateEstimate& m) {
+  std::lock_guard lock(mutex_);
+  if (finished_) return;
+  if (Slot* s = slot_for(m.measurement_seq)) {
+    s->estimate = m;
+    s->has_estimate = true;
+  }
+  drain(false);
+}
+
+void SimLayoutWriter::on(const msg::ActuatorCommand& m) {
+  std::lock_guard lock(mutex_);
+  if (finished_) return;
+  if (m.measurement_seq > newest_command_) newest_command_ = m.measurement_seq;
+  if (Slot* s = slot_for(m.measurement_seq)) {
+    s->command = m;
+    s->has_command = true;
+  }
+  drain(false);
+}
+
+void SimLayoutWriter::on(const msg::ControllerStatus& m) {
+  std::lock_guard lock(mutex_);
+  if (finished_) return;
+  if (Slot* s = slot_for(m.measurement_seq)) {
+    s->status = m;
+    s->has_status = true;
+  }
+  drain(false);
+}
+
+void SimLayoutWriter::on(const msg::PlantFaultState& m) {
+  std::lock_guard lock(mutex_);
+  if (finished_) return;
+  if (!fault_states_.empty() && m.stamp_ns < fault_states_.back().stamp_ns) {
+    fault_states_.clear();  // a restarted plant: its time begins again
+  }
+  fault_states_.push_back(m);
+}
+
+void SimLayoutWriter::on(const msg::TrajectorySegment& m) {
+  std::lock_guard lock(mutex_);
+  if (finished_) return;
+  planning::TrajectorySegment seg;
+  seg.t0_s = plant_seconds(m.t0_ns);
+  seg.duration_s = plant_seconds(m.duration_ns);
+  seg.p0 = vec<6>(m.p0);
+  seg.v0 = vec<6>(m.v0);
+  seg.a0 = vec<6>(m.a0);
+  seg.pf = vec<6>(m.pf);
+  seg.vf = vec<6>(m.vf);
+  seg.af = vec<6>(m.af);
+  try {
+    trajectory_.add(seg);
+    ++counts_.trajectory_segments;
+  } catch (const std::invalid_argument&) {
+    // a segment no controller could use either; not part of the reference
+  }
+}
+
+bool SimLayoutWriter::ready(std::uint64_t k) const {
+  const Slot& s = slots_[k % slots_.size()];
+  if (!s.used || s.seq != k) return false;
+  if (!(s.has_truth && s.has_measurement && s.has_estimate && s.has_command)) return false;
+  if (!s.has_status && newest_command_ < k + kPartLag) return false;
+  const Slot& n = slots_[(k + 1) % slots_.size()];
+  const bool next_truth = n.used && n.seq == k + 1 && n.has_truth;
+  return next_truth || newest_ >= k + kPartLag;
+}
+
+void SimLayoutWriter::drain(bool all) {
+  while (next_ && *next_ <= newest_) {
+    const std::uint64_t k = *next_;
+    if (!(all || ready(k) || newest_ >= k + options_.max_wait_steps)) break;
+    emit_next();
+  }
+}
+
+void SimLayoutWriter::emit_next() {
+  const std::uint64_t k = *next_;
+  Slot& s = slots_[k % slots_.size()];
+  const bool present = s.used && s.seq == k;
+  auto done = [&] {
+    if (present) s.used = false;
+    ++*next_;
+  };
+  if (!present || !s.has_truth || (!s.has_measurement && !last_measurement_) ||
+      (!s.has_estimate && !last_estimate_) || (!s.has_command && !last_command_)) {
+    ++counts_.skipped;
+    done();
+    return;
+  }
+  const bool fresh_status = s.has_status;
+  if (s.has_measurement) {
+    last_measurement_ = s.measurement;
+  } else {
+    ++counts_.carried_measurement;
+  }
+  if (s.has_estimate) {
+    last_estimate_ = s.estimate;
+  } else {
+    ++counts_.carried_estimate;
+  }
+  if (s.has_command) {
+    last_command_ = s.command;
+  } else {
+    ++counts_.carried_command;
+  }
+  if (s.has_status) {
+    last_status_ = s.status;
+  } else {
+    ++counts_.carried_status;
+  }
+
+  const msg::Truth& tr = s.truth;
+  sim::StepRecord& r = record_;
+  r.seq = k;
+  r.t_s = plant_seconds(tr.stamp_ns);
+  r.q = vec<8>(tr.q);
+  r.qd = vec<8>(tr.qd);
+  r.ee_position = vec<3>(tr.ee_position);
+  for (int i = 0; i < 3; ++i) {
+    for (int j = 0; j < 3; ++j)
+      r.ee_rotation(i, j) = tr.ee_rotation[static_cast<std::size_t>(3 * i + j)];
+  }
+
+  // The fault state in force at t_k: the newest with a stamp not after it (nominal before any).
+  while (fault_states_.size() >= 2 && fault_states_[1].stamp_ns <= tr.stamp_ns) {
+    fault_states_.pop_front();
+  }
+  msg::PlantFaultState fs{};
+  fs.thrust_efficiency = {1.0, 1.0, 1.0, 1.0};
+  fs.drag_ratio_gain = {1.0, 1.0, 1.0, 1.0};
+  fs.torque_efficiency = {1.0, 1.0};
+  if (!fault_states_.empty() && fault_states_.front().stamp_ns <= tr.stamp_ns) {
+    fs = fault_states_.front();
+  }
+  r.payload_kg = fs.payload_attached ? fs.payload_mass_kg : 0.0;
+  for (int j = 0; j < 4; ++j) {
+    r.actuator_efficiency[j] = fs.thrust_efficiency[static_cast<std::size_t>(j)];
+    r.drag_ratio_gain[j] = fs.drag_ratio_gain[static_cast<std::size_t>(j)];
+  }
+  r.actuator_efficiency[4] = fs.torque_efficiency[0];
+  r.actuator_efficiency[5] = fs.torque_efficiency[1];
+  r.plant_clip_count = fs.clip_count;
+
+  r.q_measured = vec<8>(last_measurement_->q);
+  r.q_hat = vec<8>(last_estimate_->q);
+  r.qd_hat = vec<8>(last_estimate_->qd);
+
+  if (trajectory_.empty()) {
+    r.reference.position.setConstant(kNan);
+    r.reference.velocity.setConstant(kNan);
+    r.reference.acceleration.setConstant(kNan);
+  } else {
+    r.reference = trajectory_.sample(r.t_s);
+  }
+  const model::Pose ee_ref =
+      model::end_effector_pose(options_.vehicle, q_of_zeta(r.reference.position));
+  r.ee_ref_position = ee_ref.position;
+  r.ee_ref_rotation = ee_ref.rotation;
+  r.ee_position_error_m = (r.ee_position - ee_ref.position).norm();
+  r.ee_orientation_error_rad = planning::rotation_angle_between(r.ee_rotation, ee_ref.rotation);
+
+  const msg::ActuatorCommand& cmd = *last_command_;
+  r.u = vec<6>(cmd.u);
+  r.u_unclipped.setConstant(kNan);  // not on any topic
+  r.tau_des.setConstant(kNan);      // not on any topic
+  if (last_status_) {
+    const msg::ControllerStatus& st = *last_status_;
+    r.theta_ref = st.attitude_ref[0];
+    r.phi_ref = st.attitude_ref[1];
+    r.tau_dis_hat = vec<8>(st.tau_dis);
+    r.qdd_des = vec<8>(st.qdd_des);
+    r.active_constraints = static_cast<int>(st.active_constraints);
+    r.qp_iterations = static_cast<int>(st.qp_iterations);
+    r.guard_clipped = fresh_status && st.guard_clips > last_guard_clips_;
+    r.guard_clip_count = st.guard_clips;
+    last_guard_clips_ = st.guard_clips;
+  } else {
+    r.theta_ref = r.phi_ref = kNan;
+    r.tau_dis_hat.setConstant(kNan);
+    r.qdd_des.setConstant(kNan);
+    r.active_constraints = 0;
+    r.qp_iterations = 0;
+    r.guard_clipped = false;
+    r.guard_clip_count = 0;
+  }
+
+  // The plant's next truth carries command k after its clipping to the physical limits.
+  const Slot& n = slots_[(k + 1) % slots_.size()];
+  r.plant_clipped = false;
+  if (n.used && n.seq == k + 1 && n.has_truth) {
+    for (std::size_t i = 0; i < 6; ++i) r.plant_clipped |= n.truth.u_applied[i] != cmd.u[i];
+  }
+
+  files_->record(r);
+  if (metrics_ && !metrics_stopped_) metrics_stopped_ = !metrics_->add(r);
+  ++counts_.steps;
+  done();
+}
+
+void SimLayoutWriter::finish(nlohmann::json run, double wall_time_s) {
+  std::lock_guard lock(mutex_);
+  if (finished_) return;
+  finished_ = true;
+  drain(true);
+  files_->close();
+  if (metrics_) {
+    const sim::Metrics m = metrics_->finish(wall_time_s);
+    run["recorder"] = counts_.to_json();
+    sim::write_metrics_json(options_.dir, m, run);
+  }
+}
+
+SimLayoutCounts SimLayoutWriter::counts() const {
+  std::lock_guard lock(mutex_);
+  return counts_;
+}
+
+}  // namespace amsys::record
