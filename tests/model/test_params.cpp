@@ -2,7 +2,6 @@
 
 #include <fstream>
 #include <functional>
-#include <regex>
 #include <string>
 
 #include "amsys/model/params.hpp"
@@ -18,13 +17,25 @@ std::string vehicle_text() {
   return std::string(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
 }
 
-// Replaces the first match of `pattern` in the shipped file.
-std::string edited(const std::string& pattern, const std::string& replacement) {
-  const std::string text = vehicle_text();
-  const std::string out = std::regex_replace(text, std::regex(pattern), replacement,
-                                             std::regex_constants::format_first_only);
-  EXPECT_NE(out, text) << "pattern not found: " << pattern;
-  return out;
+// The shipped file with the first occurrence of `from` replaced by `to`.
+std::string edited(const std::string& from, const std::string& to) {
+  std::string text = vehicle_text();
+  const auto at = text.find(from);
+  EXPECT_NE(at, std::string::npos) << "not found: " << from;
+  if (at != std::string::npos) text.replace(at, from.size(), to);
+  return text;
+}
+
+// The shipped file without the (first) line containing `part`.
+std::string without_line(const std::string& part) {
+  std::string text = vehicle_text();
+  const auto at = text.find(part);
+  EXPECT_NE(at, std::string::npos) << "not found: " << part;
+  if (at == std::string::npos) return text;
+  const auto begin = text.rfind('\n', at) + 1;
+  const auto end = text.find('\n', at);
+  text.erase(begin, end - begin + 1);
+  return text;
 }
 
 std::string refusal(const std::string& text) {
@@ -84,49 +95,49 @@ TEST(VehicleParams, BuiltInSetIsTheProposedSetOfControlMd) {
 }
 
 TEST(VehicleParams, MissingKeyIsRefusedWithItsName) {
-  const std::string msg = refusal(edited("\\n    mass: 0\\.085[^\\n]*", ""));
+  const std::string msg = refusal(without_line("mass: 0.085"));
   EXPECT_NE(msg.find("key 'arm.link2.mass': missing"), std::string::npos) << msg;
-  const std::string msg2 = refusal(edited("payload:\\n  mass: 0\\.150[^\\n]*\\n", ""));
-  EXPECT_NE(msg2.find("key 'payload': missing"), std::string::npos) << msg2;
+  const std::string msg2 = refusal(without_line("thrust_max: 8.0"));
+  EXPECT_NE(msg2.find("key 'rotors.thrust_max': missing"), std::string::npos) << msg2;
 }
 
 TEST(VehicleParams, NegativeMassIsRefusedWithItsName) {
-  const std::string msg = refusal(edited("mass: 1\\.055", "mass: -1.055"));
+  const std::string msg = refusal(edited("mass: 1.055", "mass: -1.055"));
   EXPECT_NE(msg.find("vehicle.yaml: key 'body.mass': must be positive"), std::string::npos) << msg;
-  const std::string msg2 = refusal(edited("mass: 0\\.150", "mass: -0.1"));
+  const std::string msg2 = refusal(edited("mass: 0.150", "mass: -0.1"));
   EXPECT_NE(msg2.find("key 'payload.mass': must not be negative"), std::string::npos) << msg2;
 }
 
 TEST(VehicleParams, NonPositiveDefiniteInertiaIsRefusedWithItsName) {
-  const std::string msg = refusal(
-      edited("inertia: \\[1\\.5e-5, 4\\.0e-5, 4\\.0e-5\\]", "inertia: [1.5e-5, -4.0e-5, 4.0e-5]"));
+  const std::string msg =
+      refusal(edited("inertia: [1.5e-5, 4.0e-5, 4.0e-5]", "inertia: [1.5e-5, -4.0e-5, 4.0e-5]"));
   EXPECT_NE(msg.find("key 'arm.link1.inertia': must be positive definite"), std::string::npos)
       << msg;
   // Positive diagonal, but products of inertia make it indefinite.
-  const std::string msg2 = refusal(
-      edited("inertia_products: \\[0\\.0, 0\\.0, 0\\.0\\]", "inertia_products: [0.02, 0.0, 0.0]"));
+  const std::string msg2 =
+      refusal(edited("inertia_products: [0.0, 0.0, 0.0]", "inertia_products: [0.02, 0.0, 0.0]"));
   EXPECT_NE(msg2.find("key 'body.inertia': must be positive definite"), std::string::npos) << msg2;
   // Positive definite but not a rigid body: Izz > Ixx + Iyy.
-  const std::string msg3 = refusal(
-      edited("inertia: \\[0\\.0105, 0\\.0105, 0\\.020\\]", "inertia: [0.0105, 0.0105, 0.030]"));
+  const std::string msg3 =
+      refusal(edited("inertia: [0.0105, 0.0105, 0.020]", "inertia: [0.0105, 0.0105, 0.030]"));
   EXPECT_NE(msg3.find("key 'body.inertia': principal moments violate"), std::string::npos) << msg3;
 }
 
 TEST(VehicleParams, OtherBadValuesAreRefusedWithTheirKey) {
-  EXPECT_NE(refusal(edited("thrust_max: 8\\.0", "thrust_max: -8")).find("'rotors.thrust_max'"),
+  EXPECT_NE(refusal(edited("thrust_max: 8.0", "thrust_max: -8")).find("'rotors.thrust_max'"),
             std::string::npos);
-  EXPECT_NE(refusal(edited("torque_max: \\[0\\.7, 0\\.4\\]", "torque_max: [0.7]"))
+  EXPECT_NE(refusal(edited("torque_max: [0.7, 0.4]", "torque_max: [0.7]"))
                 .find("'servos.torque_max': expected 2 numbers"),
             std::string::npos);
-  EXPECT_NE(refusal(edited("base_rotation: \\[0, 0, 1,", "base_rotation: [0, 0, 2,"))
+  EXPECT_NE(refusal(edited("base_rotation: [0, 0, 1,", "base_rotation: [0, 0, 2,"))
                 .find("'arm.base_rotation': must be a rotation"),
             std::string::npos);
   EXPECT_NE(
-      refusal(edited("gravity: 9\\.81", "gravity: 9.81\ngravty: 1")).find("'gravty': unknown key"),
+      refusal(edited("gravity: 9.81", "gravity: 9.81\ngravty: 1")).find("'gravty': unknown key"),
       std::string::npos);
-  EXPECT_NE(refusal(edited("a: 0\\.15", "a: -0.15")).find("'arm.dh[1].a': must be positive"),
+  EXPECT_NE(refusal(edited("a: 0.15", "a: -0.15")).find("'arm.dh[1].a': must be positive"),
             std::string::npos);
-  EXPECT_NE(refusal(edited("noise_std: 5\\.0e-3", "noise_std: abc")).find("'sensors.noise_std'"),
+  EXPECT_NE(refusal(edited("noise_std: 5.0e-3", "noise_std: abc")).find("'sensors.noise_std'"),
             std::string::npos);
 }
 
