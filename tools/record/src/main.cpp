@@ -179,8 +179,13 @@ int main(int argc, char** argv) {
             failure.set(e.what());
           }
         };
-        readers.push_back(std::shared_ptr<Reader<T>>(
-            participant->reader<T>(id, {.on_data = on_data}, recorder_qos(*participant, id))));
+        // Logged so that a launcher or a test knows when the recorder sees a writer.
+        ReaderEvents events;
+        events.on_matched = [name = std::string(spec.name)](int writers) {
+          spdlog::info("{}: {} writer(s) matched", name, writers);
+        };
+        readers.push_back(std::shared_ptr<Reader<T>>(participant->reader<T>(
+            id, {.on_data = on_data, .events = events}, recorder_qos(*participant, id))));
       });
     }
     std::printf("amsys-record: recording %zu topics to %s (%s mode, domain %d)%s\n", files.size(),
