@@ -270,6 +270,23 @@ TEST(Actuators, NamesParseAndFormat) {
   EXPECT_FALSE(parse_actuator("rotor5").has_value());
 }
 
+TEST(SensorNoise, HasThePapersMeanAndStandardDeviationPerComponent) {
+  SensorNoise noise(P().noise_mean, P().noise_std, 7);
+  const int n = 100000;
+  Vec8 sum = Vec8::Zero(), sum_sq = Vec8::Zero();
+  for (int k = 0; k < n; ++k) {
+    const Vec8 e = noise.sample();
+    sum += e;
+    sum_sq += e.cwiseProduct(e);
+  }
+  const Vec8 mean = sum / n;
+  const Vec8 std_dev = (sum_sq / n - mean.cwiseProduct(mean)).cwiseSqrt();
+  for (int i = 0; i < 8; ++i) {
+    EXPECT_NEAR(mean[i], 1e-3, 1e-4) << i;  // 6 standard errors
+    EXPECT_NEAR(std_dev[i], 5e-3, 0.02 * 5e-3) << i;
+  }
+}
+
 TEST(Plant, MeasurementNoiseIsSeededReproducibleAndKeptApartFromTruth) {
   PlantOptions o;
   o.seed = 42;
@@ -277,10 +294,10 @@ TEST(Plant, MeasurementNoiseIsSeededReproducibleAndKeptApartFromTruth) {
   o.seed = 43;
   PlantCore c(P(), o);
   PlantCore clean(P(), quiet());
+  SensorNoise reference(P().noise_mean, P().noise_std, 42);
+  ASSERT_EQ(a.last().q_measured, a.last().q_true + reference.sample());  // initial measurement
   const Vec6 u = hover_inputs(P(), false);
-  const int n = 20000;
-  Vec8 sum = Vec8::Zero(), sum_sq = Vec8::Zero();
-  for (int k = 0; k < n; ++k) {
+  for (int k = 0; k < 1000; ++k) {
     const PlantSample& sa = a.step(u);
     const PlantSample& sb = b.step(u);
     const PlantSample& sc = c.step(u);
@@ -289,15 +306,7 @@ TEST(Plant, MeasurementNoiseIsSeededReproducibleAndKeptApartFromTruth) {
     ASSERT_NE(sa.q_measured, sc.q_measured);
     ASSERT_EQ(sa.q_true, s0.q_true);  // noise never reaches the truth
     ASSERT_EQ(s0.q_measured, s0.q_true);
-    const Vec8 e = sa.q_measured - sa.q_true;
-    sum += e;
-    sum_sq += e.cwiseProduct(e);
-  }
-  const Vec8 mean = sum / n;
-  const Vec8 std_dev = (sum_sq / n - mean.cwiseProduct(mean)).cwiseSqrt();
-  for (int i = 0; i < 8; ++i) {
-    EXPECT_NEAR(mean[i], 1e-3, 2e-4) << i;  // 5.7 standard errors
-    EXPECT_NEAR(std_dev[i], 5e-3, 0.03 * 5e-3) << i;
+    ASSERT_EQ(sa.q_measured, sa.q_true + reference.sample());
   }
   // The same seed after reset gives the same sequence again.
   a.reset(PlantOptions{}.q0);
