@@ -65,6 +65,7 @@ foreach(dir
     common/control
     common/estimation
     common/planning
+    common/services
     common/transport
     services/plant
     services/estimator

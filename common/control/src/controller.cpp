@@ -122,7 +122,15 @@ AxisSolve ControllerDesign::solve_axis(int q_index, const Eigen::Vector3d& x_err
   AxisMpc::EtaVector eta(a.design.params.terms);
   eta.noalias() = a.eta_gain * x_err;
   s.qp = hildreth_solve(a.omega_inv, a.rows, a.h, m_eta0, gamma, eta, work, qp_options_);
-  s.rate = a.l0.dot(eta);
+  if (s.qp.converged && eta.allFinite()) {
+    s.rate = a.l0.dot(eta);
+    return s;
+  }
+  // Hildreth's dual grows without bound when the instants' bounds cannot all hold (the
+  // predicted input cannot turn fast enough). Fall back to the exact solution with only the
+  // τ = 0 row, which is the unconstrained rate clipped so that u_k stays in [lo, hi].
+  s.fallback = true;
+  s.rate = std::clamp(s.rate, (lo - u_prev) / profile_.period_s, (hi - u_prev) / profile_.period_s);
   return s;
 }
 
@@ -138,15 +146,24 @@ Controller::Controller(std::shared_ptr<const ControllerDesign> design)
   qp_work_.correction.resize(kMaxQpVariables);
 }
 
-void Controller::reset(const model::Vec8& q0) {
-  const model::VehicleParams& v = design_->nominal_vehicle();
-  const ConstraintSettings& c = design_->profile().constraints;
+StartState start_state(const ControllerDesign& design, const model::Vec8& q0) {
+  const model::VehicleParams& v = design.nominal_vehicle();
+  const ConstraintSettings& c = design.profile().constraints;
   // Gravity of the nominal vehicle at q0 and the allocation that balances it (at hover with the
   // arm hanging: m_tot g / 4 per rotor, zero joint torque).
   const model::Vec8 g0 = model::gravity_vector(v, q0, false);
   const model::Mat86 b0 = model::input_matrix(v, q0);
-  const model::Vec6 u0 = allocate(make_allocation(b0), g0).cwiseMax(c.u_min).cwiseMin(c.u_max);
-  tau_applied_ = b0 * u0;
+  StartState s;
+  s.q0 = q0;
+  s.u = allocate(make_allocation(b0), g0).cwiseMax(c.u_min).cwiseMin(c.u_max);
+  s.tau = b0 * s.u;
+  return s;
+}
+
+void Controller::reset(const model::Vec8& q0) {
+  const StartState s = start_state(*design_, q0);
+  const model::Vec6& u0 = s.u;
+  tau_applied_ = s.tau;
   estimator_.reset(q0, tau_applied_);
   dob_.reset(model::Vec8::Zero(), tau_applied_);
   u_mpc_.setZero();
@@ -160,13 +177,25 @@ void Controller::reset(const model::Vec8& q0) {
 }
 
 const ControllerOutput& Controller::step(const ControllerInput& in) {
+  return step_from(in, nullptr);
+}
+
+const ControllerOutput& Controller::step(const ControllerInput& in,
+                                         const estimation::StateEstimate& estimate) {
+  return step_from(in, &estimate);
+}
+
+const ControllerOutput& Controller::step_from(const ControllerInput& in,
+                                              const estimation::StateEstimate* external) {
   const ControllerDesign& d = *design_;
   const ControllerProfile& p = d.profile();
   const ConstraintSettings& c = p.constraints;
   if (!initialized_) reset(in.q_measured - p.estimator.measurement_bias);
 
-  // 1. Estimator (q̂, q̇̂) with the generalized force of the last applied command.
-  const estimation::StateEstimate& est = estimator_.update(in.q_measured, tau_applied_);
+  // 1. Estimator (q̂, q̇̂) with the generalized force of the last applied command; or the one
+  //    the estimator service computed the same way (services::EstimatorNode).
+  const estimation::StateEstimate& est =
+      external != nullptr ? *external : estimator_.update(in.q_measured, tau_applied_);
   const model::Vec8& q = est.q;
   const model::Vec8& qd = est.qd;
 
@@ -201,8 +230,12 @@ const ControllerOutput& Controller::step(const ControllerInput& in) {
       for (int j = 0; j < 4; ++j) {
         const double a = alloc.rotor_inverse(j, k);
         if (std::abs(a) < 1e-12) continue;
-        const double down = share * (c.u_min(j) - fbar(j));
-        const double up = share * (c.u_max(j) - fbar(j));
+        // Margins clipped at zero: an axis may use its share of the room left but is never
+        // made to repair a rotor that is already beyond its limit at the reference point
+        // (through a small coefficient that would take a huge move; the DOb sees the saturated
+        // force and the last guard clips). So Δ = 0 is always feasible.
+        const double down = share * std::min(0.0, c.u_min(j) - fbar(j));
+        const double up = share * std::max(0.0, c.u_max(j) - fbar(j));
         if (a > 0.0) {
           dlo = std::max(dlo, down / a);
           dhi = std::min(dhi, up / a);
@@ -241,6 +274,7 @@ const ControllerOutput& Controller::step(const ControllerInput& in) {
   o.active_constraints = 0;
   o.qp_iterations = 0;
   o.constrained_axes = 0;
+  o.qp_fallbacks = 0;
   model::Vec8 u_new = u_mpc_;
   model::Vec8 tau_des;
   auto run_axis = [&](int qi, double r, double rd, double rdd) {
@@ -251,6 +285,7 @@ const ControllerOutput& Controller::step(const ControllerInput& in) {
     o.active_constraints += s.qp.active;
     o.qp_iterations += s.qp.sweeps;
     o.constrained_axes += s.qp.sweeps > 0 ? 1 : 0;
+    o.qp_fallbacks += s.fallback ? 1 : 0;
     // §6.6: u_mpc,k = u_mpc,k-1 + Ts u̇_k.
     u_new(qi) = u_mpc_(qi) + p.period_s * s.rate;
     tau_des(qi) = mn(qi) * u_new(qi) + tau_dis(qi);  // τ = Mn u_mpc + τ̂_dis (eq. 9-12)

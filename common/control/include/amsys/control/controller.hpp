@@ -49,6 +49,7 @@ struct ControllerOutput {
   int active_constraints = 0;  // Σ over the axis QPs of constraints with λ > 0
   int qp_iterations = 0;     // Σ Hildreth sweeps (0 when every unconstrained optimum was feasible)
   int constrained_axes = 0;  // axes whose QP had to act this step
+  int qp_fallbacks = 0;  // axes whose QP did not converge (τ = 0 bound enforced exactly)
   bool clipped = false;      // the last guard changed u this step
   std::uint64_t clip_count = 0;  // steps with clipped == true since reset
   std::uint64_t step_count = 0;  // steps since reset
@@ -84,6 +85,7 @@ struct AxisMpc {
 struct AxisSolve {
   double rate = 0.0;  // u̇_mpc
   QpResult qp;
+  bool fallback = false;  // Hildreth did not converge: only the τ = 0 bound was enforced
 };
 
 class ControllerDesign {
@@ -120,6 +122,15 @@ class ControllerDesign {
 estimation::EstimatorConfig estimator_config(const ControllerProfile& profile,
                                              const model::VehicleParams& nominal);
 
+// The bumpless start at rest at q0: the allocation that balances the nominal gravity there and
+// the generalized force it produces (Controller::reset, and the estimator service).
+struct StartState {
+  model::Vec8 q0 = model::Vec8::Zero();
+  model::Vec6 u = model::Vec6::Zero();
+  model::Vec8 tau = model::Vec8::Zero();
+};
+StartState start_state(const ControllerDesign& design, const model::Vec8& q0);
+
 class Controller {
  public:
   Controller(const ControllerProfile& profile, const model::VehicleParams& nominal);
@@ -130,6 +141,9 @@ class Controller {
   void reset(const model::Vec8& q0);
   // One control period. The first call after construction resets at the measurement.
   const ControllerOutput& step(const ControllerInput& in);
+  // The same with the state estimate computed outside (the estimator service): the built-in
+  // estimator is not run. The first call still resets at in.q_measured.
+  const ControllerOutput& step(const ControllerInput& in, const estimation::StateEstimate& estimate);
 
   const ControllerOutput& output() const { return out_; }
   const ControllerDesign& design() const { return *design_; }
@@ -139,6 +153,9 @@ class Controller {
   bool initialized() const { return initialized_; }
 
  private:
+  const ControllerOutput& step_from(const ControllerInput& in,
+                                    const estimation::StateEstimate* external);
+
   std::shared_ptr<const ControllerDesign> design_;
   estimation::Estimator estimator_;
   DisturbanceObserver dob_;

@@ -32,7 +32,8 @@ using Text64 = std::array<char, 64>;
   F(std::int64_t, stamp_ns, "ns")        \
   F(std::uint64_t, measurement_seq, "-") \
   F(F64x8, q, "m|rad")                   \
-  F(F64x8, qd, "m/s|rad/s")
+  F(F64x8, qd, "m/s|rad/s")             \
+  F(F64x8, q_measured, "m|rad")
 
 #define AMSYS_ACTUATOR_COMMAND_FIELDS(F) \
   F(std::uint64_t, seq, "-")             \

@@ -1,0 +1,63 @@
+#pragma once
+// The supervisor's judgement of each service, from what DDS tells it (samples, deadline and
+// liveliness events) and from staleness of the stamps it sees.
+
+#include <array>
+#include <cstdint>
+#include <string>
+
+namespace amsys::services {
+
+enum class ServiceKind : std::uint8_t {
+  plant = 0,
+  estimator = 1,
+  planner = 2,
+  controller = 3,
+  supervisor = 4
+};
+inline constexpr int kServiceCount = 5;
+const char* service_name(ServiceKind s);
+
+enum class HealthLevel : std::uint8_t { ok = 0, degraded = 1, lost = 2 };
+
+struct HealthOptions {
+  double stale_s = 0.5;            // periodic output silent this long: lost
+  double degraded_window_s = 1.0;  // deadline misses counted over this window
+  int degraded_misses = 5;         // this many in the window: degraded
+};
+
+struct ServiceHealth {
+  HealthLevel level = HealthLevel::lost;
+  std::uint32_t missed_deadlines = 0;
+  std::uint32_t liveliness_lost = 0;
+  std::string last_error = "not seen yet";
+};
+
+// Times are a monotonic clock in seconds. Thread-compatible: the caller serialises access.
+class HealthTracker {
+ public:
+  explicit HealthTracker(const HealthOptions& options = {});
+  // `periodic`: the service publishes at the control rate (plant, estimator, controller).
+  void on_sample(ServiceKind s, double now_s);
+  void on_deadline_missed(ServiceKind s, double now_s);
+  void on_liveliness(ServiceKind s, int alive_writers, double now_s);
+  void mark_ok(ServiceKind s, double now_s);  // the supervisor itself
+  const ServiceHealth& evaluate(ServiceKind s, double now_s);
+
+ private:
+  struct Entry {
+    bool seen = false;
+    bool alive = false;
+    double last_sample_s = -1e9;
+    std::array<double, 64> miss_times{};
+    std::size_t miss_next = 0;
+    ServiceHealth health;
+  };
+  static bool periodic(ServiceKind s) {
+    return s == ServiceKind::plant || s == ServiceKind::estimator || s == ServiceKind::controller;
+  }
+  HealthOptions options_;
+  std::array<Entry, kServiceCount> entries_{};
+};
+
+}  // namespace amsys::services

@@ -1,0 +1,113 @@
+#pragma once
+// The plant service's core, without DDS: the model plant (common/model) plus what a real vehicle
+// does around it: it refuses bad commands, applies scheduled faults and payload events at their
+// plant time, and falls back to a documented failsafe when commands stop (DESIGN.md, "Failures").
+
+#include <cstdint>
+#include <optional>
+#include <vector>
+
+#include "amsys/model/plant.hpp"
+
+namespace amsys::services {
+
+enum class FailsafeMode : std::uint8_t { normal = 0, holding = 1, safe_descent = 2 };
+
+struct FailsafeOptions {
+  double command_deadline_s = 3e-3;  // 3 control periods: a command older than this is missed
+  double grace_s = 0.02;             // hold the last valid command this long after the deadline
+  double descent_rate_mps = 0.3;     // safe descent: vertical speed held by the failsafe
+  double resume_blend_s = 0.05;      // back from failsafe: blend to the controller's command
+  double attitude_kp = 0.5;          // N*m/rad, roll/pitch hold
+  double attitude_kd = 0.1;          // N*m*s/rad
+  double yaw_kd = 0.05;              // N*m*s/rad, yaw rate damping
+  double vertical_kv = 2.0;          // 1/s, vertical speed loop
+  double joint_kp = 1.5;             // N*m/rad, joints held where failsafe began
+  double joint_kd = 0.1;             // N*m*s/rad
+};
+
+// Safe behaviour of the vehicle's own flight firmware when the controller is gone: hover thrust
+// from the NOMINAL mass with a slow controlled descent, level attitude, joints held. It reads the
+// vehicle's own state (the plant's truth stands in for its onboard sensors).
+model::Vec6 failsafe_command(const model::VehicleParams& nominal, const FailsafeOptions& o,
+                             const model::Vec8& q, const model::Vec8& qd,
+                             const model::Vec8& q_hold);
+
+// A command is valid when every entry is finite and inside the physical limits of the vehicle.
+bool command_valid(const model::VehicleParams& params, const model::Vec6& u);
+
+struct ScheduledFault {
+  std::uint32_t command_id = 0;
+  std::uint8_t action = 0;    // 0 inject, 1 clear one, 2 clear all (msg::FaultAction)
+  std::uint8_t actuator = 0;  // 0..5
+  double loss = 0.0;
+  double drag_ratio_gain = 1.0;
+  std::int64_t at_ns = -1;  // < 0: at once
+  std::int64_t ramp_ns = 0;
+  std::int64_t duration_ns = 0;
+};
+
+struct ScheduledPayload {
+  std::uint32_t command_id = 0;
+  bool attach = true;
+  double mass_kg = 0.0;
+  std::int64_t at_ns = -1;
+};
+
+class PlantNode {
+ public:
+  PlantNode(const model::VehicleParams& params, const model::PlantOptions& plant,
+            const FailsafeOptions& failsafe);
+
+  // A command from the controller, received at wall time `now_s` (realtime) or plant time
+  // (lockstep). Refused and counted if invalid: the last valid command stands. Returns accepted.
+  bool on_command(const model::Vec6& u, double now_s);
+  // Fault and payload commands; refused (counted, returns false) if their values are unusable.
+  bool on_fault(const ScheduledFault& f);
+  bool on_payload(const ScheduledPayload& p);
+
+  // One control period. `now_s` is the clock the command times were given in; the failsafe
+  // engages when the last valid command is older than the deadline (realtime). In lockstep,
+  // pass `use_failsafe = false`: the loop waits for each command instead.
+  const model::PlantSample& step(double now_s, bool use_failsafe);
+
+  const model::PlantSample& last() const { return plant_.last(); }
+  const model::PlantCore& plant() const { return plant_; }
+  FailsafeMode failsafe_mode() const { return mode_; }
+  std::uint64_t refused_commands() const { return refused_; }
+  std::uint64_t refused_events() const { return refused_events_; }
+  std::uint64_t missed_deadlines() const { return missed_; }
+  std::uint64_t failsafe_entries() const { return failsafe_entries_; }
+  std::uint32_t last_command_id() const { return last_command_id_; }
+  std::uint64_t clip_count() const;
+  // True when the applied fault gains, payload or failsafe mode changed in the last step.
+  bool state_changed() const { return changed_; }
+  const model::Vec6& applied_command() const { return applied_; }
+
+ private:
+  void apply_due_events();
+
+  model::VehicleParams params_;
+  model::PlantCore plant_;
+  FailsafeOptions options_;
+  model::Vec6 last_valid_;
+  bool have_command_ = false;
+  double last_command_s_ = 0.0;
+  FailsafeMode mode_ = FailsafeMode::normal;
+  double missed_since_s_ = 0.0;
+  model::Vec8 q_hold_ = model::Vec8::Zero();
+  model::Vec6 failsafe_u_ = model::Vec6::Zero();
+  double resume_started_s_ = -1.0;
+  model::Vec6 applied_ = model::Vec6::Zero();
+  std::vector<ScheduledFault> pending_clears_;  // reserved at start: no allocation per step
+  std::uint64_t refused_ = 0;
+  std::uint64_t refused_events_ = 0;
+  std::uint64_t missed_ = 0;
+  std::uint64_t failsafe_entries_ = 0;
+  std::uint32_t last_command_id_ = 0;
+  bool changed_ = true;
+  model::ActuatorGains last_gains_;
+  bool last_payload_ = false;
+};
+
+}  // namespace amsys::services

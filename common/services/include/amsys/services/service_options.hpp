@@ -1,0 +1,34 @@
+#pragma once
+// Flags every service takes beyond the common ones, and the files they name.
+
+#include <CLI/CLI.hpp>
+#include <optional>
+#include <string>
+
+#include "amsys/control/profile.hpp"
+#include "amsys/model/params.hpp"
+#include "amsys/planning/scenario.hpp"
+#include "amsys/util/cli.hpp"
+
+namespace amsys::services {
+
+struct ServiceOptions {
+  util::CommonOptions common;
+  std::string mode = "realtime";  // realtime | lockstep
+  std::string scenario;           // scenario file (times, goals, events, seed)
+  std::string vehicle;            // vehicle.yaml; empty: the shipped one
+  std::string profile = control::kDefaultProfile;
+  bool lockstep() const { return mode == "lockstep"; }
+};
+
+// --dds, --domain, --dds-interface, --log-level, --mode, and (when asked) --scenario,
+// --vehicle, --config (controller.yaml) with --profile.
+void add_service_options(CLI::App& app, ServiceOptions& o, bool scenario, bool vehicle,
+                         bool controller);
+
+// Loaders that resolve the shipped defaults next to the executable (build/bin/../../deploy).
+model::VehicleParams load_vehicle(const ServiceOptions& o, const char* argv0);
+control::ControllerProfile load_profile(const ServiceOptions& o, const char* argv0);
+std::optional<planning::Scenario> load_scenario_if_given(const ServiceOptions& o);
+
+}  // namespace amsys::services

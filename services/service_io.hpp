@@ -1,0 +1,55 @@
+#pragma once
+// Shared by the service mains: Eigen <-> message arrays, time, participant set-up.
+#include <Eigen/Core>
+#include <array>
+#include <chrono>
+#include <cstdint>
+#include <memory>
+#include <string>
+
+#include "amsys/services/service_options.hpp"
+#include "amsys/transport/transport.hpp"
+#include "amsys/util/errors.hpp"
+#include "amsys/util/logging.hpp"
+#include "amsys/util/system.hpp"
+
+namespace amsys::services {
+
+using amsys::kExitFailure;
+using amsys::kExitOk;
+
+template <int N>
+std::array<double, N> to_array(const Eigen::Matrix<double, N, 1>& v) {
+  std::array<double, N> a{};
+  for (int i = 0; i < N; ++i) a[static_cast<std::size_t>(i)] = v[i];
+  return a;
+}
+
+template <int N>
+Eigen::Matrix<double, N, 1> to_vector(const std::array<double, N>& a) {
+  Eigen::Matrix<double, N, 1> v;
+  for (int i = 0; i < N; ++i) v[i] = a[static_cast<std::size_t>(i)];
+  return v;
+}
+
+inline double seconds(std::int64_t ns) {
+  return static_cast<double>(ns) * 1e-9;
+}
+inline std::int64_t nanoseconds(double s) {
+  return static_cast<std::int64_t>(std::llround(s * 1e9));
+}
+inline double wall_s() {
+  return static_cast<double>(util::monotonic_ns()) * 1e-9;
+}
+
+inline std::unique_ptr<transport::Participant> make_participant(const ServiceOptions& o,
+                                                                const std::string& name,
+                                                                double control_period_s) {
+  transport::ParticipantConfig config = transport::make_participant_config(
+      o.common.dds, o.common.domain, o.common.dds_interface, name);
+  config.mode = o.lockstep() ? transport::LoopMode::lockstep : transport::LoopMode::realtime;
+  config.control_period = std::chrono::nanoseconds(nanoseconds(control_period_s));
+  return transport::Participant::create(config);
+}
+
+}  // namespace amsys::services
