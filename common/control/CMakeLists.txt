@@ -8,7 +8,13 @@ add_library(amsys_control
   src/disturbance_observer.cpp
   src/allocation.cpp
   src/profile.cpp
-  src/controller.cpp)
+  src/controller.cpp
+  src/analysis.cpp)
 target_include_directories(amsys_control PUBLIC include)
 target_compile_options(amsys_control PRIVATE ${AMSYS_WARNINGS})
 target_link_libraries(amsys_control PUBLIC Eigen3::Eigen amsys_model amsys_estimation amsys_util)
+
+# amsys-design: the design of a profile as JSON (source in tools/design).
+add_executable(amsys-design ${PROJECT_SOURCE_DIR}/tools/design/amsys_design.cpp)
+target_compile_options(amsys-design PRIVATE ${AMSYS_WARNINGS})
+target_link_libraries(amsys-design PRIVATE amsys_control nlohmann_json::nlohmann_json)

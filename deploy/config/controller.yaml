@@ -92,7 +92,7 @@ profiles:
       max_sweeps: 80           # Hildreth sweeps (Wang's code uses 38)
       tolerance: 1.0e-10       # Hildreth stop: |d lambda|^2
   paper-stable:
-    description: "Table 1 with the x/y loops slowed (beta_xy = 1) for time-scale separation"
+    description: "Table 1 with the x/y loops redesigned slower (beta_xy = 1, pole = alpha + 2 beta) for time-scale separation"
     period: 0.001            # s; as paper
     estimator:
       type: lpf                # the paper's pseudo-derivative velocity filter (CONTROL.md 5.2-5.3)
@@ -104,7 +104,7 @@ profiles:
       x:
         mn:      1.2     # Table 1 Mn_zeta(1), kg
         dob:     2.4     # Table 1 P_zeta(1), rad/s
-        pole:    0.6     # Table 1 a, 1/s
+        pole:    12      # CHANGED from 0.6: alpha + 2 beta, so the MPC delivers the beta = 1 LQR gain [6.15, 12.7, 9.01] (CONTROL.md 6.8)
         terms:   6       # Table 1 b
         horizon: 70      # Table 1 Tp, s (continuous-time reading, CONTROL.md 6.8)
         alpha:   10      # Table 1 alpha_mpc_zeta, 1/s
@@ -112,7 +112,7 @@ profiles:
       y:
         mn:      1.2     # Table 1 Mn_zeta(2), kg
         dob:     2.4     # Table 1 P_zeta(2), rad/s
-        pole:    0.6     # Table 1 a, 1/s
+        pole:    12      # CHANGED from 0.6: alpha + 2 beta, so the MPC delivers the beta = 1 LQR gain [6.15, 12.7, 9.01] (CONTROL.md 6.8)
         terms:   6       # Table 1 b
         horizon: 70      # Table 1 Tp, s (continuous-time reading, CONTROL.md 6.8)
         alpha:   10      # Table 1 alpha_mpc_zeta, 1/s
@@ -180,7 +180,7 @@ profiles:
     estimator:
       type: kf                 # per-axis Kalman filter on [q, qd, d] with the known input (CONTROL.md 6.9)
       accel_noise: [0, 0, 0, 0, 0, 0, 0, 0]          # (m/s^2)/sqrt(Hz); all model error goes into d
-      disturbance_noise: [4, 4, 4, 4, 30, 30, 30, 30]   # random walk of d, (m/s^3)/sqrt(Hz): error poles ~30 rad/s (x y z psi), ~60 rad/s (theta phi joints)
+      disturbance_noise: [4, 4, 4, 4, 30, 30, 100, 100]   # random walk of d, (m/s^3)/sqrt(Hz): error poles ~30 rad/s (x y z psi), ~60 (theta phi), ~90 (joints); faster x-z or theta-phi let too much noise into eq. (16) and diverged
       measurement_std: [5.0e-3, 5.0e-3, 5.0e-3, 5.0e-3, 5.0e-3, 5.0e-3, 5.0e-3, 5.0e-3]   # paper noise std
       measurement_bias: [1.0e-3, 1.0e-3, 1.0e-3, 1.0e-3, 1.0e-3, 1.0e-3, 1.0e-3, 1.0e-3]   # paper noise mean, removed as a calibrated offset
     feedforward: true        # x_s = [qdd_r, qd_r, q_r] from the quintic (CONTROL.md 6.6)
@@ -189,23 +189,23 @@ profiles:
       x:
         mn:      1.2     # Table 1 Mn_zeta(1), kg
         dob:     2.4     # Table 1 P_zeta(1), rad/s
-        pole:    14      # alpha + 2 beta: the LQR-matched design (CONTROL.md 6.8)
+        pole:    16      # CHANGED: alpha + 2 beta, the LQR-matched design (CONTROL.md 6.8)
         terms:   6       # Table 1 b
         horizon: 70      # Table 1 Tp, s (continuous-time reading, CONTROL.md 6.8)
         alpha:   10      # Table 1 alpha_mpc_zeta, 1/s
-        beta:    2       # CHANGED: poles near -4, five times below the attitude loop (CONTROL.md 6.9)
+        beta:    3       # CHANGED: poles near -6, well below the attitude loop (-20); 2 recovered slower, 5 diverged (CONTROL.md 6.9)
       y:
         mn:      1.2     # Table 1 Mn_zeta(2), kg
         dob:     2.4     # Table 1 P_zeta(2), rad/s
-        pole:    14      # alpha + 2 beta: the LQR-matched design (CONTROL.md 6.8)
+        pole:    16      # CHANGED: alpha + 2 beta, the LQR-matched design (CONTROL.md 6.8)
         terms:   6       # Table 1 b
         horizon: 70      # Table 1 Tp, s (continuous-time reading, CONTROL.md 6.8)
         alpha:   10      # Table 1 alpha_mpc_zeta, 1/s
-        beta:    2       # CHANGED: poles near -4, five times below the attitude loop (CONTROL.md 6.9)
+        beta:    3       # CHANGED: poles near -6, well below the attitude loop (-20); 2 recovered slower, 5 diverged (CONTROL.md 6.9)
       z:
         mn:      2       # Table 1 Mn_zeta(3), kg
         dob:     14.5    # Table 1 P_zeta(3), rad/s
-        pole:    0.6     # Table 1 a, 1/s
+        pole:    20      # CHANGED: alpha + 2 beta (LQR gain [30, 300, 1000]): the p = 0.6 gain overshoots 24 % (CONTROL.md 6.8)
         terms:   6       # Table 1 b
         horizon: 70      # Table 1 Tp, s (continuous-time reading, CONTROL.md 6.8)
         alpha:   10      # Table 1 alpha_mpc_zeta, 1/s
@@ -220,7 +220,7 @@ profiles:
         beta:    5       # Table 1 beta_mpc_zeta, 1/s
       theta:
         mn:      0.016   # CHANGED: about the true roll/pitch inertia with the arm hanging (CONTROL.md 2.3); the DOb absorbs the payload
-        dob:     30      # CHANGED: fast enough to cancel rotor faults quickly (CONTROL.md 6.9)
+        dob:     60      # CHANGED: cancels rotor faults fast; needs Mn ~ M (with Mn >> M a fast DOb destabilises); 30 recovered in 1.4 s
         pole:    35      # CHANGED: alpha + 2 beta, the LQR gain [60, 1200, 8000]
         terms:   6       # Table 1 b
         horizon: 70      # Table 1 Tp, s (continuous-time reading, CONTROL.md 6.8)
@@ -228,7 +228,7 @@ profiles:
         beta:    10      # Table 1 beta_mpc_sigma, 1/s
       phi:
         mn:      0.016   # CHANGED: about the true roll/pitch inertia with the arm hanging (CONTROL.md 2.3); the DOb absorbs the payload
-        dob:     30      # CHANGED: fast enough to cancel rotor faults quickly (CONTROL.md 6.9)
+        dob:     60      # CHANGED: cancels rotor faults fast; needs Mn ~ M (with Mn >> M a fast DOb destabilises); 30 recovered in 1.4 s
         pole:    35      # CHANGED: alpha + 2 beta, the LQR gain [60, 1200, 8000]
         terms:   6       # Table 1 b
         horizon: 70      # Table 1 Tp, s (continuous-time reading, CONTROL.md 6.8)
@@ -236,25 +236,25 @@ profiles:
         beta:    10      # Table 1 beta_mpc_sigma, 1/s
       theta1:
         mn:      0.005   # Table 1 Mn_zeta(5), kg m^2
-        dob:     30      # CHANGED: joint DOb ~30 rad/s (CONTROL.md 6.9)
-        pole:    20      # CHANGED: alpha + 2 beta, the LQR gain [30, 300, 1000]
+        dob:     100     # CHANGED: the payload steps the joint torques; with 30 the joints swing 0.06-0.08 rad at release
+        pole:    30      # CHANGED: alpha + 2 beta, the LQR gain of beta = 10
         terms:   6       # Table 1 b
         horizon: 70      # Table 1 Tp, s (continuous-time reading, CONTROL.md 6.8)
         alpha:   10      # Table 1 alpha_mpc_zeta, 1/s
-        beta:    5       # Table 1 beta_mpc_zeta, 1/s
+        beta:    10      # CHANGED: joint poles near -20 (with 5: near -10, slower payload recovery)
       theta2:
         mn:      0.005   # Table 1 Mn_zeta(6), kg m^2
-        dob:     30      # CHANGED: joint DOb ~30 rad/s (CONTROL.md 6.9)
-        pole:    20      # CHANGED: alpha + 2 beta, the LQR gain [30, 300, 1000]
+        dob:     100     # CHANGED: the payload steps the joint torques; with 30 the joints swing 0.06-0.08 rad at release
+        pole:    30      # CHANGED: alpha + 2 beta, the LQR gain of beta = 10
         terms:   6       # Table 1 b
         horizon: 70      # Table 1 Tp, s (continuous-time reading, CONTROL.md 6.8)
         alpha:   10      # Table 1 alpha_mpc_zeta, 1/s
-        beta:    5       # Table 1 beta_mpc_zeta, 1/s
+        beta:    10      # CHANGED: joint poles near -20 (with 5: near -10, slower payload recovery)
     constraints:
       enabled: true            # Table 1 limits inside the MPC (Hildreth QP, CONTROL.md 6.7)
       u_min: [0, 0, 0, 0, -0.7, -0.4]   # Table 1 u_min (N, N m)
       u_max: [6, 6, 6, 6, 0.7, 0.4]     # Table 1 u_max (N, N m)
-      instants: [0, 0.01, 0.03]   # s; also bound the predicted input 10 and 30 ms ahead (CONTROL.md 6.7)
+      instants: [0, 0.01, 0.03]   # s; also bound the predicted input 10 and 30 ms ahead (CONTROL.md 6.7): last-guard clips 0.06 % of steps with [0] only, 0 % with these
       rotor_share: [0.4, 0.2, 0.2, 0.2] # [z, psi, theta, phi] shares of each rotor's margin per step; sum 1: jointly feasible
       tilt_limit: 0.35         # rad; keeps the eq. (16) small-angle reference in its valid range
       max_sweeps: 80           # Hildreth sweeps

@@ -88,6 +88,8 @@ KalmanAxis design_kalman_axis(double inertia, double accel_noise, double disturb
   }
   k.gain = gain;
   k.covariance = p;
+  k.process_covariance = qd;
+  k.measurement_variance = r;
   const Eigen::Matrix3d err = (Eigen::Matrix3d::Identity() - gain * h) * k.phi;
   Eigen::EigenSolver<Eigen::Matrix3d> es(err, false);
   for (int i = 0; i < 3; ++i) {
@@ -125,6 +127,11 @@ void Estimator::reset(const model::Vec8& q0, const model::Vec8& tau0) {
   estimate_.q = q0;
   estimate_.qd.setZero();
   initialized_ = true;
+  transient_ = config_.kind == EstimatorKind::kKf;
+  for (std::size_t i = 0; i < 8; ++i) {
+    p_[i].setZero();
+    p_[i](0, 0) = kalman_[i].measurement_variance;
+  }
 }
 
 const StateEstimate& Estimator::update(const model::Vec8& q_measured,
@@ -140,11 +147,25 @@ const StateEstimate& Estimator::update(const model::Vec8& q_measured,
     q_prev_ = y;
     return estimate_;
   }
+  bool converged = true;
   for (int i = 0; i < 8; ++i) {
     const KalmanAxis& k = kalman_[static_cast<std::size_t>(i)];
     const Eigen::Vector3d xm = k.phi * x_.col(i) + k.gamma * tau_applied_last(i);
-    x_.col(i) = xm + k.gain * (y(i) - xm(0));
+    if (!transient_) {
+      x_.col(i) = xm + k.gain * (y(i) - xm(0));
+      continue;
+    }
+    // Time-varying gain from P0 = diag(R, 0, 0) (Joseph form), until it meets the steady state.
+    Eigen::Matrix3d& p = p_[static_cast<std::size_t>(i)];
+    const Eigen::Matrix3d pm = k.phi * p * k.phi.transpose() + k.process_covariance;
+    const Eigen::Vector3d g = pm.col(0) / (pm(0, 0) + k.measurement_variance);
+    Eigen::Matrix3d ikh = Eigen::Matrix3d::Identity();
+    ikh.col(0) -= g;
+    p = ikh * pm * ikh.transpose() + g * k.measurement_variance * g.transpose();
+    x_.col(i) = xm + g * (y(i) - xm(0));
+    converged = converged && (g - k.gain).norm() <= 1e-6 * k.gain.norm();
   }
+  if (transient_ && converged) transient_ = false;
   estimate_.q = x_.row(0).transpose();
   estimate_.qd = x_.row(1).transpose();
   return estimate_;

@@ -49,7 +49,7 @@ struct ControllerOutput {
   int active_constraints = 0;  // Σ over the axis QPs of constraints with λ > 0
   int qp_iterations = 0;     // Σ Hildreth sweeps (0 when every unconstrained optimum was feasible)
   int constrained_axes = 0;  // axes whose QP had to act this step
-  int qp_fallbacks = 0;  // axes whose QP did not converge (τ = 0 bound enforced exactly)
+  int qp_fallbacks = 0;      // axes whose QP did not converge (τ = 0 bound enforced exactly)
   bool clipped = false;      // the last guard changed u this step
   std::uint64_t clip_count = 0;  // steps with clipped == true since reset
   std::uint64_t step_count = 0;  // steps since reset
@@ -143,7 +143,8 @@ class Controller {
   const ControllerOutput& step(const ControllerInput& in);
   // The same with the state estimate computed outside (the estimator service): the built-in
   // estimator is not run. The first call still resets at in.q_measured.
-  const ControllerOutput& step(const ControllerInput& in, const estimation::StateEstimate& estimate);
+  const ControllerOutput& step(const ControllerInput& in,
+                               const estimation::StateEstimate& estimate);
 
   const ControllerOutput& output() const { return out_; }
   const ControllerDesign& design() const { return *design_; }

@@ -52,6 +52,8 @@ struct KalmanAxis {
   Eigen::Vector3d gamma;                        // ∫ e^{A s} ds B / m  (input: generalized force)
   Eigen::Vector3d gain;                         // steady-state Kalman gain (measurement update)
   Eigen::Matrix3d covariance;                   // steady-state a-posteriori covariance
+  Eigen::Matrix3d process_covariance;           // discrete Q_d (Van Loan)
+  double measurement_variance = 0.0;            // R
   std::array<double, 3> error_pole_magnitudes;  // |z| of eig((I - K H) Φ), ascending
   // Continuous equivalents s = ln(z) / Ts of the error poles, sorted by |s| (rad/s).
   std::array<std::complex<double>, 3> error_poles_s;
@@ -65,7 +67,10 @@ class Estimator {
   explicit Estimator(const EstimatorConfig& config);
 
   // Starts at rest at q0 with tau0 the generalized force applied now (kf: d0 = -tau0 / m, so
-  // the model predicts no acceleration at hover).
+  // the model predicts no acceleration at hover). The Kalman filter then starts from the
+  // covariance diag(R, 0, 0) — at rest in equilibrium, only the position known from one noisy
+  // sample — and runs the time-varying Riccati recursion until its gain has reached the steady
+  // state, so that the first noisy samples are averaged instead of being read as motion.
   void reset(const model::Vec8& q0, const model::Vec8& tau0);
 
   // One sample. tau_applied_last = nominal B(q̂) · u of the last applied command (8).
@@ -77,6 +82,8 @@ class Estimator {
   // kf: the disturbance state d per axis (acceleration units); lpf: zero.
   model::Vec8 disturbance() const;
   bool initialized() const { return initialized_; }
+  // kf: true while the time-varying gain has not yet reached the steady state.
+  bool in_transient() const { return transient_; }
 
  private:
   EstimatorConfig config_;
@@ -86,6 +93,8 @@ class Estimator {
   model::Vec8 w_ = model::Vec8::Zero();
   model::Vec8 q_prev_ = model::Vec8::Zero();
   Eigen::Matrix<double, 3, 8> x_ = Eigen::Matrix<double, 3, 8>::Zero();
+  std::array<Eigen::Matrix3d, 8> p_{};  // covariance while the gain is still converging
+  bool transient_ = false;
   StateEstimate estimate_;
   bool initialized_ = false;
 };

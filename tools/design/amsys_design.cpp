@@ -1,0 +1,148 @@
+// amsys-design: prints the design a controller profile produces, as JSON: per axis the Laguerre
+// parameters, Ω, Ψ, the unconstrained MPC gain, the LQR gain of the β-shifted model and the
+// nominal closed-loop eigenvalues; plus the DOb-closed axis loops and the x-θ / y-φ cascades at
+// hover on the nominal vehicle, and the Kalman filter's error poles.
+#include <complex>
+#include <cstdio>
+#include <filesystem>
+#include <nlohmann/json.hpp>
+#include <string>
+
+#include "amsys/control/analysis.hpp"
+#include "amsys/control/controller.hpp"
+#include "amsys/control/profile.hpp"
+#include "amsys/model/params.hpp"
+#include "amsys/util/cli.hpp"
+#include "amsys/util/errors.hpp"
+
+namespace {
+
+using nlohmann::json;
+
+json matrix(const Eigen::MatrixXd& m) {
+  json rows = json::array();
+  for (Eigen::Index i = 0; i < m.rows(); ++i) {
+    json r = json::array();
+    for (Eigen::Index j = 0; j < m.cols(); ++j) r.push_back(m(i, j));
+    rows.push_back(r);
+  }
+  return rows;
+}
+
+json row(const Eigen::RowVectorXd& v) {
+  json r = json::array();
+  for (Eigen::Index i = 0; i < v.size(); ++i) r.push_back(v(i));
+  return r;
+}
+
+json complex_list(const Eigen::VectorXcd& v) {
+  json r = json::array();
+  for (Eigen::Index i = 0; i < v.size(); ++i) r.push_back({v(i).real(), v(i).imag()});
+  return r;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  using namespace amsys;
+  CLI::App app{
+      "Prints the design of a controller profile as JSON: per axis the Laguerre parameters, "
+      "Omega, Psi, K_mpc, the LQR gain of the beta-shifted model and the nominal closed-loop "
+      "eigenvalues (complex numbers as [re, im]).",
+      "amsys-design"};
+  util::CommonOptions common;
+  std::string profile_name = control::kDefaultProfile, vehicle_file;
+  app.add_option("--profile", profile_name, "controller profile: paper, paper-stable, tuned, ...")
+      ->capture_default_str();
+  app.add_option("--config", common.config,
+                 "controller profiles file (default: deploy/config/controller.yaml)");
+  app.add_option("--vehicle", vehicle_file,
+                 "vehicle parameters file for the nominal inertias (default: "
+                 "deploy/config/vehicle.yaml)");
+  util::add_log_option(app, common);
+
+  return util::run_main(app, argc, argv, common, [&]() -> int {
+    const std::string exe = argv[0];
+    const std::string file =
+        common.config.empty() ? control::default_controller_file(exe) : common.config;
+    const control::ControllerProfile profile = control::load_controller_profile(file, profile_name);
+    if (vehicle_file.empty()) {
+      const std::string def = model::default_vehicle_file(exe);
+      if (std::filesystem::exists(def)) vehicle_file = def;
+    }
+    const model::VehicleParams vehicle = vehicle_file.empty()
+                                             ? model::default_vehicle_params()
+                                             : model::load_vehicle_params(vehicle_file);
+    const control::ControllerDesign design(profile, vehicle);
+
+    json out;
+    out["profile"] = profile.name;
+    out["description"] = profile.description;
+    out["source"] = profile.source;
+    out["period_s"] = profile.period_s;
+    out["feedforward"] = profile.feedforward;
+    out["attitude_reference"] =
+        profile.attitude_reference == control::AttitudeReferenceMode::kSmallAngle ? "small_angle"
+                                                                                  : "exact";
+    const estimation::EstimatorConfig& ec = design.estimator_config();
+    json est;
+    est["type"] = estimation::to_string(ec.kind);
+    json est_axes = json::array();
+    for (int i = 0; i < control::kAxisCount; ++i) {
+      json a;
+      a["axis"] = control::axis_name(i);
+      if (ec.kind == estimation::EstimatorKind::kLpf) {
+        a["velocity_cutoff_rad_s"] = ec.lpf_cutoff(i);
+      } else {
+        const estimation::KalmanAxis k = estimation::design_kalman_axis(
+            ec.kf_inertia(i), ec.kf_accel_noise(i), ec.kf_disturbance_noise(i),
+            ec.kf_measurement_std(i), ec.period_s);
+        a["input_inertia"] = ec.kf_inertia(i);
+        a["gain"] = row(k.gain.transpose());
+        Eigen::VectorXcd poles(3);
+        for (int j = 0; j < 3; ++j) poles(j) = k.error_poles_s[static_cast<std::size_t>(j)];
+        a["error_poles"] = complex_list(poles);
+        a["velocity_std"] = std::sqrt(k.covariance(1, 1));
+      }
+      est_axes.push_back(a);
+    }
+    est["axes"] = est_axes;
+    out["estimator"] = est;
+
+    json axes = json::array();
+    for (int i = 0; i < control::kAxisCount; ++i) {
+      const control::AxisTuning& t = profile.axes[static_cast<std::size_t>(i)];
+      const control::LaguerreMpcDesign& d = design.axis(i).design;
+      json a;
+      a["axis"] = control::axis_name(i);
+      a["loop"] = (i == model::kTheta || i == model::kPhi) ? "sigma" : "zeta";
+      a["nominal_inertia"] = t.nominal_inertia;
+      a["rigid_body_inertia"] = design.rigid_body_inertia()(i);
+      a["dob_bandwidth"] = t.dob_bandwidth;
+      a["laguerre"] = {{"pole", d.params.pole},
+                       {"terms", d.params.terms},
+                       {"horizon_s", d.params.horizon_s},
+                       {"alpha", d.params.alpha},
+                       {"beta", d.params.beta}};
+      a["omega"] = matrix(d.omega);
+      a["psi"] = matrix(d.psi);
+      a["k_mpc"] = row(d.k_mpc);
+      a["k_lqr"] = row(d.k_lqr);
+      a["riccati"] = matrix(d.riccati);
+      a["eigenvalues_nominal"] = complex_list(d.mpc_eigenvalues);
+      a["eigenvalues_lqr"] = complex_list(d.lqr_eigenvalues);
+      const Eigen::Matrix4d loop = control::axis_loop_matrix(
+          design.rigid_body_inertia()(i), t.nominal_inertia, t.dob_bandwidth, d.k_mpc);
+      a["eigenvalues_with_dob"] = complex_list(control::sorted_eigenvalues(loop));
+      axes.push_back(a);
+    }
+    out["axes"] = axes;
+    out["cascades"] = {
+        {"x_theta",
+         complex_list(control::sorted_eigenvalues(control::cascade_matrix(design, model::kX)))},
+        {"y_phi",
+         complex_list(control::sorted_eigenvalues(control::cascade_matrix(design, model::kY)))}};
+    std::printf("%s\n", out.dump(2).c_str());
+    return kExitOk;
+  });
+}
