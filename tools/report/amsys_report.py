@@ -139,7 +139,7 @@ def figure_joints(plt, d, truth, ref, metrics):
 def figure_task_space(plt, d, truth, ref, metrics):
     import numpy as np
 
-    fig, axes = plt.subplots(4, 1, figsize=(9, 9), sharex=True)
+    fig, axes = plt.subplots(5, 1, figsize=(9, 10.5), sharex=True)
     t = truth["t[s]"]
     for ax, c in zip(axes[:3], ["ee_x", "ee_y", "ee_z"]):
         ax.plot(t, column(truth, c + "[m]"), label=c)
@@ -153,12 +153,11 @@ def figure_task_space(plt, d, truth, ref, metrics):
         axes[3].plot(tr, e * 100.0, lw=0.6, label="|e| position")
         axes[3].plot(tr, moving_rms(tr, e) * 100.0, lw=1.2, label="0.5 s moving RMS")
         axes[3].axhline(1.0, color="r", ls=":", lw=0.8, label="1 cm")
-        axes[3].set_ylabel("EE error [cm]")
+        axes[3].set_ylabel("EE position\nerror [cm]")
         axes[3].set_ylim(0, max(2.0, min(20.0, float(np.nanmax(e)) * 110.0 if len(e) else 2.0)))
-        ax2 = axes[3].twinx()
-        ax2.plot(tr, np.degrees(column(ref, "ee_rot_err[rad]")), color="0.4", lw=0.5)
-        ax2.set_ylabel("orientation error [deg]", color="0.4")
         axes[3].legend(fontsize=7, loc="upper left")
+        axes[4].plot(tr, np.degrees(column(ref, "ee_rot_err[rad]")), color="0.3", lw=0.6)
+        axes[4].set_ylabel("EE orientation\nerror [deg]")
     axes[-1].set_xlabel("t [s]")
     for ax in axes:
         ax.grid(True, lw=0.3)
