@@ -87,3 +87,14 @@ TEST(SimClosedLoop, TunedWithoutNoiseAndFaultsIsUnder5mmRms) {
   EXPECT_FALSE(m.diverged);
   EXPECT_LT(m.overall.ee_rms_m, 0.005);
 }
+
+// The other shipped scenarios (hover; ramped, cleared and temporary faults with the payload): the
+// default controller holds them within the limits.
+TEST(SimClosedLoop, TunedHoldsTheOtherShippedScenariosWithinLimits) {
+  for (const char* scenario : {"hover.yaml", "ramped-fault.yaml"}) {
+    const sim::Metrics m = run("tuned", true, true, true, 1, scenario);
+    EXPECT_FALSE(m.diverged) << scenario << ": " << m.divergence_reason;
+    EXPECT_EQ(m.limit_violation_steps, 0u) << scenario;
+    EXPECT_EQ(m.plant_clip_steps, 0u) << scenario;
+  }
+}

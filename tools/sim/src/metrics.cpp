@@ -124,9 +124,14 @@ MetricsAccumulator::MetricsAccumulator(const planning::Scenario& scenario, const
     gm.end_s = g.start_s + g.duration_s;
     metrics_.goals.push_back(gm);
   }
+  // Every event changes the plant (a repair too); a temporary fault also ends by itself.
   for (const planning::ScenarioEvent& e : scenario.events) {
-    const bool opens = e.type != planning::EventType::kFaultClear;
-    put(e.time_s, e.label, opens, true);
+    put(e.time_s, e.label, true, true);
+    if (e.type == planning::EventType::kFault && std::isfinite(e.fault.duration_s) &&
+        e.time_s + e.fault.duration_s < scenario.duration_s) {
+      put(e.time_s + e.fault.duration_s, planning::actuator_name(e.fault.actuator) + " restored",
+          true, true);
+    }
   }
   for (auto& [t, b] : at) boundaries_.push_back(b);
   for (std::size_t i = 0; i < boundaries_.size(); ++i) {

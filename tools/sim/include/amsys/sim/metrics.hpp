@@ -115,7 +115,7 @@ class MetricsAccumulator {
   struct Boundary {
     double t_s;
     std::string name;
-    bool opens_recovery;  // fault or payload event
+    bool opens_recovery;  // an event (fault, repair, end of a temporary fault, payload)
     bool ends_recovery;   // event or goal start
   };
   planning::Scenario scenario_;
