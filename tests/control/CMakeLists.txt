@@ -13,6 +13,20 @@ amsys_add_gtest(test_control_core LABEL control
   LIBS amsys_control TIMEOUT 120)
 amsys_add_gtest(test_estimation LABEL control
   SOURCES test_estimation_estimators.cpp LIBS amsys_estimation TIMEOUT 60)
+amsys_add_gtest(test_control_controller LABEL control
+  SOURCES test_control_controller.cpp LIBS amsys_control TIMEOUT 120)
+target_compile_definitions(test_control_controller PRIVATE
+  AMSYS_CONTROLLER_YAML="${PROJECT_SOURCE_DIR}/deploy/config/controller.yaml")
+amsys_add_gtest(test_control_no_allocation LABEL control
+  SOURCES test_control_no_allocation.cpp LIBS amsys_control TIMEOUT 60)
+target_compile_definitions(test_control_no_allocation PRIVATE
+  AMSYS_CONTROLLER_YAML="${PROJECT_SOURCE_DIR}/deploy/config/controller.yaml")
+amsys_add_gtest(test_control_design_tool LABEL control
+  SOURCES test_control_design_tool.cpp LIBS nlohmann_json::nlohmann_json TIMEOUT 60)
+target_compile_definitions(test_control_design_tool PRIVATE
+  AMSYS_DESIGN_BINARY="$<TARGET_FILE:amsys-design>"
+  AMSYS_CONTROLLER_YAML="${PROJECT_SOURCE_DIR}/deploy/config/controller.yaml")
+add_dependencies(test_control_design_tool amsys-design)
 
 # amsys-sim's CSV layout, CSV writer and metrics (tools/sim, common/util/csv).
 amsys_add_gtest(test_sim_signals LABEL control SOURCES test_sim_signals.cpp

@@ -147,3 +147,40 @@ TEST(Estimator, InvalidConfigRefused) {
   l.lpf_cutoff(0) = -1.0;
   EXPECT_THROW(Estimator{l}, std::invalid_argument);
 }
+
+TEST(Estimator, KalmanStartFromOneNoisySampleIsNotReadAsMotion) {
+  // Reset at the first noisy sample: the time-varying start (P0 = diag(R, 0, 0)) averages the
+  // first samples; a steady-state gain from the start would read their scatter as velocity.
+  const EstimatorConfig c = kf_config();
+  double worst_tv = 0.0, worst_ss = 0.0;
+  for (std::uint64_t seed = 1; seed <= 20; ++seed) {
+    std::mt19937_64 rng(seed);
+    std::normal_distribution<double> noise(0.0, 5e-3);
+    Estimator tv(c);
+    Vec8 y0;
+    for (int i = 0; i < 8; ++i) y0(i) = noise(rng);
+    tv.reset(y0, Vec8::Zero());
+    EXPECT_TRUE(tv.in_transient());
+    // Reference: the same filter with its steady-state gain from the first sample on.
+    Estimator ss(c);
+    ss.reset(y0, Vec8::Zero());
+    Eigen::Matrix<double, 3, 8> x = Eigen::Matrix<double, 3, 8>::Zero();
+    x.row(0) = y0.transpose();
+    for (int k = 0; k < 600; ++k) {
+      Vec8 y;
+      for (int i = 0; i < 8; ++i) y(i) = noise(rng);
+      tv.update(y, Vec8::Zero());
+      for (int i = 0; i < 8; ++i) {
+        const KalmanAxis& ax = ss.kalman_axis(i);
+        const Eigen::Vector3d xm = ax.phi * x.col(i);
+        x.col(i) = xm + ax.gain * (y(i) - xm(0));
+      }
+      worst_tv = std::max(worst_tv, tv.estimate().qd.head<4>().cwiseAbs().maxCoeff());
+      worst_ss = std::max(worst_ss, x.row(1).head<4>().cwiseAbs().maxCoeff());
+    }
+    EXPECT_FALSE(tv.in_transient()) << "gain still converging after 0.6 s";
+  }
+  EXPECT_LT(worst_tv, 0.5 * worst_ss) << "time-varying " << worst_tv << " steady " << worst_ss;
+  std::printf("worst start-up velocity over 20 seeds: time-varying %.4f, steady-state gain %.4f\n",
+              worst_tv, worst_ss);
+}

@@ -163,7 +163,7 @@ const StateEstimate& Estimator::update(const model::Vec8& q_measured,
     ikh.col(0) -= g;
     p = ikh * pm * ikh.transpose() + g * k.measurement_variance * g.transpose();
     x_.col(i) = xm + g * (y(i) - xm(0));
-    converged = converged && (g - k.gain).norm() <= 1e-6 * k.gain.norm();
+    converged = converged && (g - k.gain).norm() <= 1e-4 * k.gain.norm();
   }
   if (transient_ && converged) transient_ = false;
   estimate_.q = x_.row(0).transpose();
