@@ -1,7 +1,7 @@
 # Tests of issue 5 (services, fault CLI, recorder, launcher): label `services`. Real processes on
 # loopback; each test owns its DDS domain ids (documented at the top of each file).
 
-# --- amsys-fault and amsys-record (domains 216-227) ---
+# --- amsys-fault, amsys-record and deploy/launch.sh (domains 216-231) ---
 set(services_tools_test_defs AMSYS_BIN_DIR="${CMAKE_BINARY_DIR}/bin"
   AMSYS_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 if(TARGET amsys-fault)
@@ -16,4 +16,17 @@ if(TARGET amsys-record)
   target_compile_definitions(test_record PRIVATE ${services_tools_test_defs})
   add_dependencies(test_record amsys-record)
 endif()
-# --- end of amsys-fault and amsys-record ---
+if(TARGET amsys-record AND TARGET amsys-topic)
+  amsys_add_gtest(test_launcher LABEL services TIMEOUT 90 SOURCES test_launcher.cpp)
+  target_compile_definitions(test_launcher PRIVATE ${services_tools_test_defs})
+  add_dependencies(test_launcher amsys-record amsys-topic)
+endif()
+# --- end of amsys-fault, amsys-record and the launcher (domains 216-231) ---
+
+# --- the five services over DDS (domains 200-215) ---
+set(services_system_defs AMSYS_BIN_DIR="${CMAKE_BINARY_DIR}/bin" AMSYS_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+amsys_add_gtest(test_services_distributed LABEL services SERIAL TIMEOUT 400
+  SOURCES test_distributed.cpp LIBS amsys_transport)
+target_compile_definitions(test_services_distributed PRIVATE ${services_system_defs})
+add_dependencies(test_services_distributed amsys-plant amsys-estimator amsys-planner
+  amsys-controller amsys-supervisor amsys-sim)

@@ -146,15 +146,26 @@ using AnyMessage =
 
 std::vector<AnyMessage> run_messages() {
   std::vector<AnyMessage> all;
-  const planning::TrajectorySegment seg = planned_move();
-  msg::TrajectorySegment ts{};
-  ts.t0_ns = std::llround(seg.t0_s * 1e9);
-  ts.duration_ns = std::llround(seg.duration_s * 1e9);
-  for (int i = 0; i < 6; ++i) {
-    ts.p0[i] = seg.p0[i];
-    ts.pf[i] = seg.pf[i];
-  }
-  all.push_back(ts);
+  // Plan 1 as the planner sends it: the hold at the start, then the move. Plan 2 never
+  // completes (one of its two segments): the reference must not follow it.
+  auto segment = [](const planning::TrajectorySegment& seg, std::uint32_t plan, std::uint32_t id,
+                    std::uint32_t count) {
+    msg::TrajectorySegment ts{};
+    ts.plan_id = plan;
+    ts.segment_id = id;
+    ts.segment_count = count;
+    ts.t0_ns = std::llround(seg.t0_s * 1e9);
+    ts.duration_ns = std::llround(seg.duration_s * 1e9);
+    for (int i = 0; i < 6; ++i) {
+      ts.p0[i] = seg.p0[i];
+      ts.pf[i] = seg.pf[i];
+    }
+    return ts;
+  };
+  const planning::TrajectorySegment move = planned_move();
+  all.push_back(segment(planning::TrajectorySegment::hold(0.0, move.p0), 1, 0, 2));
+  all.push_back(segment(move, 1, 1, 2));
+  all.push_back(segment(planning::TrajectorySegment::hold(0.0, move.pf), 2, 0, 2));
   msg::PlantFaultState fs{};
   fs.thrust_efficiency = {1, 1, 1, 1};
   fs.drag_ratio_gain = {1, 1, 1, 1};
@@ -278,6 +289,7 @@ TEST(SimLayout, StepsLeaveInOrderEachWithItsOwnSamples) {
   EXPECT_EQ(m["steps"], kSteps);
   EXPECT_EQ(m["scenario"], "recorded");
   EXPECT_EQ(m["run"]["recorder"]["carried"]["controller_status"], 1);
+  EXPECT_EQ(m["run"]["recorder"]["trajectory_segments"], 3);
   EXPECT_EQ(m["clamps"]["plant_steps"], 1);
 }
 

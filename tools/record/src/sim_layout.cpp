@@ -68,6 +68,10 @@ void SimLayoutWriter::note_seq(std::uint64_t seq) {
 
 SimLayoutWriter::Slot* SimLayoutWriter::slot_for(std::uint64_t seq) {
   if (!next_) next_ = seq;
+  // Before the first step has left, a step older than the first one seen may still start the
+  // run (topics are not ordered with each other).
+  const bool started = counts_.steps + counts_.skipped > 0;
+  if (seq < *next_ && !started && newest_ < seq + slots_.size()) next_ = seq;
   if (seq < *next_) {
     ++counts_.late;
     return nullptr;
@@ -150,21 +154,33 @@ void SimLayoutWriter::on(const msg::PlantFaultState& m) {
 void SimLayoutWriter::on(const msg::TrajectorySegment& m) {
   std::lock_guard lock(mutex_);
   if (finished_) return;
-  planning::TrajectorySegment seg;
-  seg.t0_s = plant_seconds(m.t0_ns);
-  seg.duration_s = plant_seconds(m.duration_ns);
-  seg.p0 = vec<6>(m.p0);
-  seg.v0 = vec<6>(m.v0);
-  seg.a0 = vec<6>(m.a0);
-  seg.pf = vec<6>(m.pf);
-  seg.vf = vec<6>(m.vf);
-  seg.af = vec<6>(m.af);
+  ++counts_.trajectory_segments;
+  // As the controller takes plans: a plan replaces the reference once all of its segments are
+  // in, and an older plan than the one in use is ignored.
+  if (m.plan_id <= plan_id_) return;
+  auto& plan = partial_plans_[m.plan_id];
+  plan[m.segment_id] = m;
+  if (plan.size() < m.segment_count) return;
+  planning::Trajectory t;
   try {
-    trajectory_.add(seg);
-    ++counts_.trajectory_segments;
+    for (const auto& [id, s] : plan) {
+      planning::TrajectorySegment seg;
+      seg.t0_s = plant_seconds(s.t0_ns);
+      seg.duration_s = plant_seconds(s.duration_ns);
+      seg.p0 = vec<6>(s.p0);
+      seg.v0 = vec<6>(s.v0);
+      seg.a0 = vec<6>(s.a0);
+      seg.pf = vec<6>(s.pf);
+      seg.vf = vec<6>(s.vf);
+      seg.af = vec<6>(s.af);
+      t.add(seg);
+    }
   } catch (const std::invalid_argument&) {
-    // a segment no controller could use either; not part of the reference
+    return;  // a plan no controller could use either
   }
+  trajectory_ = std::move(t);
+  plan_id_ = m.plan_id;
+  partial_plans_.erase(partial_plans_.begin(), partial_plans_.upper_bound(plan_id_));
 }
 
 bool SimLayoutWriter::ready(std::uint64_t k) const {

@@ -7,13 +7,16 @@
 // Step k is assembled from the samples that carry plant step k: Truth and Measurement with seq k,
 // StateEstimate, ActuatorCommand and ControllerStatus with measurement_seq k, the Truth of step
 // k + 1 (its u_applied tells whether the plant clipped command k), the PlantFaultState in force at
-// t_k and the reference sampled from the recorded trajectory at t_k. Steps leave in seq order.
+// t_k and the reference sampled at t_k from the trajectory plan in use (taken as the controller
+// takes it: a plan, all segment_count segments of one plan_id, replaces the one before). Steps
+// leave in seq order.
 // What the topics do not carry is NaN: the mixer output before the controller's last guard
 // (command.csv *_mix) and the generalized force request (dob.csv tau_des_*).
 
 #include <array>
 #include <cstdint>
 #include <deque>
+#include <map>
 #include <memory>
 #include <mutex>
 #include <nlohmann/json.hpp>
@@ -63,7 +66,7 @@ struct SimLayoutCounts {
   std::uint64_t carried_estimate = 0;
   std::uint64_t carried_command = 0;
   std::uint64_t carried_status = 0;
-  std::uint64_t trajectory_segments = 0;
+  std::uint64_t trajectory_segments = 0;  // received
   nlohmann::json to_json() const;
 };
 
@@ -124,6 +127,8 @@ class SimLayoutWriter {
   std::uint64_t last_guard_clips_ = 0;
   std::deque<msg::PlantFaultState> fault_states_;  // by stamp; front: the one in force
   planning::Trajectory trajectory_;
+  std::uint32_t plan_id_ = 0;  // plan in use (0: none yet)
+  std::map<std::uint32_t, std::map<std::uint32_t, msg::TrajectorySegment>> partial_plans_;
 
   std::unique_ptr<sim::SignalRecorder> files_;
   std::unique_ptr<sim::MetricsAccumulator> metrics_;

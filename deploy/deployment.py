@@ -1,0 +1,272 @@
+#!/usr/bin/env python3
+"""Helper of deploy/launch.sh: reads a deployment file, and judges the health topic.
+
+  deployment.py parse FILE          prints the deployment as bash assignments (for eval)
+  deployment.py health ID[,ID...]   reads `amsys-topic echo health --json` lines from stdin;
+                                    exit 0 once every listed service id's latest state is 0 (ok)
+
+The deployment format is a small, fixed subset of YAML (deploy/deployments/README.md), read by
+the hand parser below so that the launcher needs nothing beyond python3 itself. Errors name the
+file and line; exit 2 for a bad file, 1 for unhealthy.
+"""
+
+import json
+import re
+import shlex
+import sys
+
+PROG = "launch.sh"
+
+# What the launcher knows per service; `host` is open for other hosts later, only local runs now.
+SERVICE_KEYS = {"name", "executable", "host", "dds", "core", "args"}
+RECORDER_KEYS = {"dds", "core", "args"}
+TOP_KEYS = {"name", "description", "domain", "dds", "recorder", "services", "ends_with"}
+VENDORS = {"fastdds", "cyclonedds"}
+SERVICE_IDS = {"plant": 0, "estimator": 1, "planner": 2, "controller": 3, "supervisor": 4}
+
+
+class DeploymentError(Exception):
+    pass
+
+
+def scalar(text, where):
+    text = text.strip()
+    if text.startswith('"') or text.startswith("'"):
+        q = text[0]
+        if len(text) < 2 or text[-1] != q:
+            raise DeploymentError(f"{where}: unterminated string {text}")
+        return text[1:-1]
+    if text.startswith("[") or text.startswith("{"):
+        if text.startswith("{"):
+            raise DeploymentError(f"{where}: flow mappings {{...}} are not supported; use one key per line")
+        if not text.endswith("]"):
+            raise DeploymentError(f"{where}: a list must close on the same line: {text}")
+        inner = text[1:-1].strip()
+        if not inner:
+            return []
+        items, cur, quote = [], "", None
+        for ch in inner:
+            if quote:
+                cur += ch
+                if ch == quote:
+                    quote = None
+            elif ch in "\"'":
+                quote = ch
+                cur += ch
+            elif ch == ",":
+                items.append(scalar(cur, where))
+                cur = ""
+            else:
+                cur += ch
+        if quote:
+            raise DeploymentError(f"{where}: unterminated string in list")
+        items.append(scalar(cur, where))
+        return items
+    return text
+
+
+def strip_comment(line):
+    out, quote = "", None
+    for ch in line:
+        if quote:
+            if ch == quote:
+                quote = None
+        elif ch in "\"'":
+            quote = ch
+        elif ch == "#":
+            break
+        out += ch
+    return out.rstrip()
+
+
+def parse_yaml_subset(path):
+    """Top-level `key: value` and `key:` blocks; a block is a mapping (`  key: value`) or a list
+    of mappings (`  - key: value` then `    key: value`). Values are scalars or [a, b] lists."""
+    try:
+        with open(path, "r", encoding="utf-8") as f:
+            raw = f.read().splitlines()
+    except OSError as e:
+        raise DeploymentError(f"{path}: {e.strerror}")
+    root, block, block_key, item = {}, None, None, None
+    key_re = re.compile(r"^([A-Za-z_][A-Za-z0-9_]*):(.*)$")
+    for n, line in enumerate(raw, 1):
+        where = f"{path}:{n}"
+        text = strip_comment(line)
+        if not text.strip():
+            continue
+        if "\t" in line[: len(line) - len(line.lstrip())]:
+            raise DeploymentError(f"{where}: indent with spaces, not tabs")
+        indent = len(text) - len(text.lstrip())
+        body = text.strip()
+        if indent == 0:
+            m = key_re.match(body)
+            if not m:
+                raise DeploymentError(f"{where}: expected 'key: value'")
+            k, v = m.group(1), m.group(2).strip()
+            if k in root:
+                raise DeploymentError(f"{where}: key '{k}' given twice")
+            if v:
+                root[k] = scalar(v, where)
+                block = None
+            else:
+                block, block_key, item = None, k, None
+                root[k] = None
+            continue
+        if block_key is None:
+            raise DeploymentError(f"{where}: indented line outside a block")
+        if body.startswith("- ") or body == "-":
+            if block is None:
+                block = []
+                root[block_key] = block
+            if not isinstance(block, list):
+                raise DeploymentError(f"{where}: list item inside the mapping '{block_key}'")
+            item = {}
+            block.append(item)
+            body = body[1:].strip()
+            if not body:
+                continue
+        else:
+            if block is None:
+                block = {}
+                root[block_key] = block
+        m = key_re.match(body)
+        if not m:
+            raise DeploymentError(f"{where}: expected 'key: value'")
+        k, v = m.group(1), m.group(2).strip()
+        target = item if isinstance(block, list) else block
+        if target is None:
+            raise DeploymentError(f"{where}: expected '- ' to start a list item")
+        if k in target:
+            raise DeploymentError(f"{where}: key '{k}' given twice")
+        if not v:
+            raise DeploymentError(f"{where}: '{k}' needs a value (nesting stops at this level)")
+        target[k] = scalar(v, where)
+    return root
+
+
+def check_keys(d, allowed, where):
+    for k in d:
+        if k not in allowed:
+            raise DeploymentError(f"{where}: unknown key '{k}' (known: {', '.join(sorted(allowed))})")
+
+
+def as_core(v, where):
+    if v is None or v == "":
+        return ""
+    if not re.fullmatch(r"\d+", str(v)):
+        raise DeploymentError(f"{where}: core must be a CPU number, got '{v}'")
+    return str(int(v))
+
+
+def as_args(v, where):
+    if v is None:
+        return []
+    if not isinstance(v, list):
+        raise DeploymentError(f"{where}: args must be a list, e.g. [--profile, tuned]")
+    return [str(a) for a in v]
+
+
+def load(path):
+    d = parse_yaml_subset(path)
+    check_keys(d, TOP_KEYS, path)
+    for k in ("name", "services"):
+        if k not in d or d[k] in (None, ""):
+            raise DeploymentError(f"{path}: key '{k}' missing")
+    default_dds = d.get("dds", "fastdds")
+    if default_dds not in VENDORS:
+        raise DeploymentError(f"{path}: key 'dds': unknown vendor '{default_dds}' (fastdds, cyclonedds)")
+    domain = str(d.get("domain", "0"))
+    if not re.fullmatch(r"\d+", domain) or int(domain) > 232:
+        raise DeploymentError(f"{path}: key 'domain': must be 0..232, got '{domain}'")
+    if not isinstance(d["services"], list):
+        raise DeploymentError(f"{path}: key 'services': must be a list of '- name: ...' items")
+    services, names = [], set()
+    for i, s in enumerate(d["services"]):
+        where = f"{path}: key 'services[{i}]'"
+        check_keys(s, SERVICE_KEYS, where)
+        name = s.get("name")
+        if not name or not re.fullmatch(r"[A-Za-z0-9_-]+", name):
+            raise DeploymentError(f"{where}: 'name' missing or not a plain word")
+        if name in names:
+            raise DeploymentError(f"{where}: service '{name}' given twice")
+        names.add(name)
+        host = s.get("host", "local")
+        if host != "local":
+            raise DeploymentError(f"{where}: host '{host}' for service '{name}': only 'local' is "
+                                  "supported so far")
+        dds = s.get("dds", default_dds)
+        if dds not in VENDORS:
+            raise DeploymentError(f"{where}: unknown vendor '{dds}' (fastdds, cyclonedds)")
+        services.append({"name": name, "executable": s.get("executable", f"amsys-{name}"),
+                         "host": host, "dds": dds, "core": as_core(s.get("core"), where),
+                         "args": as_args(s.get("args"), where)})
+    rec = d.get("recorder") or {}
+    if not isinstance(rec, dict):
+        raise DeploymentError(f"{path}: key 'recorder': must be a mapping (dds, core, args)")
+    check_keys(rec, RECORDER_KEYS, f"{path}: key 'recorder'")
+    rec_dds = rec.get("dds", default_dds)
+    if rec_dds not in VENDORS:
+        raise DeploymentError(f"{path}: key 'recorder.dds': unknown vendor '{rec_dds}'")
+    ends_with = d.get("ends_with", "supervisor")
+    if ends_with not in names:
+        raise DeploymentError(f"{path}: key 'ends_with': no service '{ends_with}' (the run ends "
+                              "when it exits)")
+    return {"name": d["name"], "domain": domain, "services": services, "ends_with": ends_with,
+            "recorder": {"dds": rec_dds, "core": as_core(rec.get("core"), f"{path}: recorder"),
+                         "args": as_args(rec.get("args"), f"{path}: recorder")}}
+
+
+def emit_bash(dep):
+    q = shlex.quote
+    out = [f"dep_name={q(dep['name'])}", f"dep_domain={q(dep['domain'])}",
+           f"dep_ends_with={q(dep['ends_with'])}",
+           f"dep_services=({' '.join(q(s['name']) for s in dep['services'])})",
+           f"rec_dds={q(dep['recorder']['dds'])}", f"rec_core={q(dep['recorder']['core'])}",
+           f"rec_args=({' '.join(q(a) for a in dep['recorder']['args'])})"]
+    for s in dep["services"]:
+        v = s["name"].replace("-", "_")
+        out += [f"svc_exe_{v}={q(s['executable'])}", f"svc_host_{v}={q(s['host'])}",
+                f"svc_dds_{v}={q(s['dds'])}", f"svc_core_{v}={q(s['core'])}",
+                f"svc_args_{v}=({' '.join(q(a) for a in s['args'])})"]
+        if s["name"] in SERVICE_IDS:
+            out.append(f"svc_id_{v}={SERVICE_IDS[s['name']]}")
+    return "\n".join(out)
+
+
+def health(ids):
+    want = {int(i) for i in ids.split(",") if i != ""}
+    latest = {}
+    for line in sys.stdin:
+        line = line.strip()
+        if not line.startswith("{"):
+            continue
+        try:
+            h = json.loads(line)
+        except json.JSONDecodeError:
+            continue
+        latest[h.get("service_id")] = h.get("state")
+        if all(latest.get(i) == 0 for i in want):
+            return 0
+    names = {v: k for k, v in SERVICE_IDS.items()}
+    bad = [f"{names.get(i, i)}={'unseen' if i not in latest else ['ok', 'degraded', 'lost'][latest[i]] if latest[i] in (0, 1, 2) else latest[i]}"
+           for i in sorted(want) if latest.get(i) != 0]
+    print("not healthy: " + ", ".join(bad), file=sys.stderr)
+    return 1
+
+
+def main(argv):
+    if len(argv) == 2 and argv[0] == "parse":
+        print(emit_bash(load(argv[1])))
+        return 0
+    if len(argv) == 2 and argv[0] == "health":
+        return health(argv[1])
+    print(__doc__, file=sys.stderr)
+    return 2
+
+
+if __name__ == "__main__":
+    try:
+        sys.exit(main(sys.argv[1:]))
+    except DeploymentError as e:
+        print(f"{PROG}: error: {e}", file=sys.stderr)
+        sys.exit(2)

@@ -1,0 +1,35 @@
+# Every service and the recorder on Cyclone DDS; the plant and the estimator on
+# core 0, the planner, the controller and the supervisor on core 1.
+# Format: deploy/deployments/README.md. Started by deploy/launch.sh --deployment all-cyclonedds.yaml.
+name: all-cyclonedds
+domain: 0
+# The run ends when this service exits: the supervisor stops at the scenario's duration.
+ends_with: supervisor
+recorder:
+  dds: cyclonedds
+services:
+  - name: plant
+    executable: amsys-plant
+    host: local
+    dds: cyclonedds
+    core: 0
+  - name: estimator
+    executable: amsys-estimator
+    host: local
+    dds: cyclonedds
+    core: 0
+  - name: planner
+    executable: amsys-planner
+    host: local
+    dds: cyclonedds
+    core: 1
+  - name: controller
+    executable: amsys-controller
+    host: local
+    dds: cyclonedds
+    core: 1
+  - name: supervisor
+    executable: amsys-supervisor
+    host: local
+    dds: cyclonedds
+    core: 1

@@ -1,0 +1,36 @@
+# Mixed vendors: the plant and the estimator on Cyclone DDS (core 0), the planner, the
+# controller and the supervisor on Fast DDS (core 1), the recorder on Fast DDS. The
+# state estimate and the actuator command cross vendors every control period.
+# Format: deploy/deployments/README.md. Started by deploy/launch.sh --deployment mixed-vendor.yaml.
+name: mixed-vendor
+domain: 0
+# The run ends when this service exits: the supervisor stops at the scenario's duration.
+ends_with: supervisor
+recorder:
+  dds: fastdds
+services:
+  - name: plant
+    executable: amsys-plant
+    host: local
+    dds: cyclonedds
+    core: 0
+  - name: estimator
+    executable: amsys-estimator
+    host: local
+    dds: cyclonedds
+    core: 0
+  - name: planner
+    executable: amsys-planner
+    host: local
+    dds: fastdds
+    core: 1
+  - name: controller
+    executable: amsys-controller
+    host: local
+    dds: fastdds
+    core: 1
+  - name: supervisor
+    executable: amsys-supervisor
+    host: local
+    dds: fastdds
+    core: 1

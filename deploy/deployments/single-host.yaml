@@ -1,0 +1,36 @@
+# The default deployment: all five services on this host over Fast DDS; the plant
+# and the estimator on core 0, the planner, the controller and the supervisor on core 1
+# (the same as all-fastdds.yaml).
+# Format: deploy/deployments/README.md. Started by deploy/launch.sh --deployment single-host.yaml.
+name: single-host
+domain: 0
+# The run ends when this service exits: the supervisor stops at the scenario's duration.
+ends_with: supervisor
+recorder:
+  dds: fastdds
+services:
+  - name: plant
+    executable: amsys-plant
+    host: local
+    dds: fastdds
+    core: 0
+  - name: estimator
+    executable: amsys-estimator
+    host: local
+    dds: fastdds
+    core: 0
+  - name: planner
+    executable: amsys-planner
+    host: local
+    dds: fastdds
+    core: 1
+  - name: controller
+    executable: amsys-controller
+    host: local
+    dds: fastdds
+    core: 1
+  - name: supervisor
+    executable: amsys-supervisor
+    host: local
+    dds: fastdds
+    core: 1

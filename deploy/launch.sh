@@ -1,0 +1,302 @@
+#!/usr/bin/env bash
+# deploy/launch.sh: runs a scenario on a deployment of the five services.
+#
+#   deploy/launch.sh --scenario deploy/scenarios/paper.yaml [--deployment FILE] [--mode realtime|lockstep]
+#                    [--out DIR] [--domain N] [--bin DIR] [--log-level L] [--health-timeout S]
+#                    [--grace S] [--timeout S] [--no-report]
+#
+# Starts amsys-record into DIR, then every service of the deployment file (its vendor, CPU core
+# and extra arguments; host: local only for now), each one's output streamed with a "[name] "
+# prefix and kept in DIR/logs/NAME.log; waits until the supervisor reports every service ok on
+# amsys/health; waits for the end of the scenario (the `ends_with` service, the supervisor,
+# exits by itself) or Ctrl-C; stops everything (SIGTERM, then SIGKILL after --grace seconds);
+# runs amsys-report DIR. Exit 0 when every service ran and stopped cleanly, 1 when one failed,
+# 2 on bad usage or a bad deployment file, 130 after Ctrl-C.
+set -uo pipefail
+
+prog=launch.sh
+root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
+
+usage() {
+  sed -n '2,14p' "${BASH_SOURCE[0]}" | sed 's/^# \{0,1\}//'
+  cat <<EOF
+
+Options:
+  --deployment FILE   deployment file (default: deploy/deployments/single-host.yaml)
+  --scenario FILE     scenario file (required), passed to every service that takes --scenario
+  --mode MODE         realtime (default) or lockstep
+  --out DIR           run folder (default: out/<deployment>-<mode>-<date>)
+  --domain N          DDS domain (default: the deployment's, else 0)
+  --bin DIR           where the executables are (default: \$AMSYS_BIN, else build/bin)
+  --log-level L       passed to every executable (default: info)
+  --health-timeout S  seconds to wait for every service to be reported ok (default: 20; 0: skip)
+  --grace S           seconds between SIGTERM and SIGKILL when stopping (default: 5)
+  --timeout S         give up on a run that has not ended after S seconds of wall time
+                      (default: realtime 2 x duration + 60, lockstep 10 x duration + 120)
+  --no-report         do not run amsys-report at the end
+EOF
+}
+
+die_usage() {
+  echo "$prog: error: $*" >&2
+  exit 2
+}
+say() { echo "$prog: $*" >&2; }
+
+deployment="$root/deploy/deployments/single-host.yaml"
+scenario="" mode="realtime" out="" domain_flag="" bin="${AMSYS_BIN:-$root/build/bin}"
+log_level="info" health_timeout=20 grace=5 max_wall="" report=1
+while (($#)); do
+  case "$1" in
+    -h | --help) usage; exit 0 ;;
+    --deployment | --scenario | --mode | --out | --domain | --bin | --log-level | --health-timeout | --grace | --timeout)
+      (($# >= 2)) || die_usage "$1 needs a value (see --help)"
+      case "$1" in
+        --deployment) deployment="$2" ;;
+        --scenario) scenario="$2" ;;
+        --mode) mode="$2" ;;
+        --out) out="$2" ;;
+        --domain) domain_flag="$2" ;;
+        --bin) bin="$2" ;;
+        --log-level) log_level="$2" ;;
+        --health-timeout) health_timeout="$2" ;;
+        --grace) grace="$2" ;;
+        --timeout) max_wall="$2" ;;
+      esac
+      shift 2 ;;
+    --no-report) report=0; shift ;;
+    *) die_usage "unknown argument '$1' (see --help)" ;;
+  esac
+done
+
+# --- check everything before starting anything -------------------------------------------------
+[[ -n $scenario ]] || die_usage "--scenario FILE is required"
+[[ -f $scenario ]] || die_usage "--scenario: no such file: $scenario"
+[[ $mode == realtime || $mode == lockstep ]] || die_usage "--mode: realtime or lockstep, got '$mode'"
+[[ $health_timeout =~ ^[0-9]+$ ]] || die_usage "--health-timeout: whole seconds, got '$health_timeout'"
+[[ $grace =~ ^[0-9]+$ ]] || die_usage "--grace: whole seconds, got '$grace'"
+[[ -z $max_wall || $max_wall =~ ^[0-9]+$ ]] || die_usage "--timeout: whole seconds, got '$max_wall'"
+[[ -f $deployment ]] || die_usage "--deployment: no such file: $deployment"
+command -v python3 >/dev/null || die_usage "python3 is needed to read the deployment file"
+parsed="$(python3 "$root/deploy/deployment.py" parse "$deployment")" || exit 2
+eval "$parsed"
+domain="${domain_flag:-$dep_domain}"
+[[ $domain =~ ^[0-9]+$ ]] && ((domain <= 232)) || die_usage "--domain: 0..232, got '$domain'"
+scenario="$(cd "$(dirname "$scenario")" && pwd)/$(basename "$scenario")"
+duration="$(sed -n 's/^duration_s:[[:space:]]*\([0-9.eE+-]*\).*/\1/p' "$scenario" | head -n 1)"
+[[ -n $duration ]] || die_usage "$scenario: no top-level duration_s"
+duration_s="$(printf '%.0f' "$duration")"
+if [[ -z $max_wall ]]; then
+  if [[ $mode == realtime ]]; then max_wall=$((2 * duration_s + 60)); else max_wall=$((10 * duration_s + 120)); fi
+fi
+cores="$(nproc)"
+
+exe_path() { if [[ $1 == */* ]]; then echo "$1"; else echo "$bin/$1"; fi; }
+for tool in amsys-record amsys-topic; do
+  [[ -x $bin/$tool ]] || die_usage "$bin/$tool not found (build it, or give --bin DIR)"
+done
+((report == 0)) || [[ -x $bin/amsys-report ]] || die_usage "$bin/amsys-report not found (or --no-report)"
+for n in "${dep_services[@]}"; do
+  v="${n//-/_}"
+  exe="svc_exe_$v" core="svc_core_$v"
+  [[ -x $(exe_path "${!exe}") ]] || die_usage "service '$n': $(exe_path "${!exe}") not found or not executable"
+  if [[ -n ${!core} ]] && ((${!core} >= cores)); then
+    die_usage "service '$n': core ${!core}, but this machine has cores 0..$((cores - 1))"
+  fi
+done
+[[ -z $rec_core ]] || ((rec_core < cores)) || die_usage "recorder: core $rec_core, but this machine has cores 0..$((cores - 1))"
+
+[[ -n $out ]] || out="$root/out/$dep_name-$mode-$(date +%Y%m%d-%H%M%S)"
+mkdir -p "$out/logs" || die_usage "--out: cannot create $out"
+cp "$deployment" "$out/deployment.yaml"
+cp "$scenario" "$out/scenario.yaml"
+
+# --- running -------------------------------------------------------------------------------------
+declare -A pid=() status=()
+order=()  # start order: the recorder first, then the services as listed
+failed=0 interrupted=0
+trap 'interrupted=1' INT TERM
+
+prefixed() {  # NAME: copies stdin to DIR/logs/NAME.log and to stdout with a "[NAME] " prefix
+  tee -a "$out/logs/$1.log" | sed -u "s/^/[$1] /"
+}
+
+start() {  # NAME CORE COMMAND...
+  local name="$1" core="$2"
+  shift 2
+  local cmd=("$@")
+  [[ -z $core ]] || cmd=(taskset -c "$core" "${cmd[@]}")
+  printf '%q ' "${cmd[@]}" >"$out/logs/$name.cmd"
+  echo >>"$out/logs/$name.cmd"
+  "${cmd[@]}" </dev/null > >(prefixed "$name") 2>&1 &
+  pid[$name]=$!
+  order+=("$name")
+}
+
+running() { [[ -z ${status[$1]:-} ]] && kill -0 "${pid[$1]}" 2>/dev/null; }
+
+reap() {  # NAME: records the exit status of a process that has ended
+  [[ -n ${status[$1]:-} ]] && return
+  wait "${pid[$1]}"
+  status[$1]=$?
+}
+
+stop_all() {  # SIGTERM to everything still running (services first, the recorder last), then SIGKILL
+  local n i services=()
+  for ((i = ${#order[@]} - 1; i >= 0; i--)); do
+    n="${order[i]}"
+    [[ $n == record ]] && continue
+    services+=("$n")
+    running "$n" && kill -TERM "${pid[$n]}" 2>/dev/null
+  done
+  ((${#services[@]} == 0)) || wait_stopped "${services[@]}"
+  if [[ -n ${pid[record]:-} ]]; then
+    running record && kill -TERM "${pid[record]}" 2>/dev/null
+    wait_stopped record
+  fi
+}
+
+wait_stopped() {  # NAMES...: waits up to --grace seconds, then SIGKILLs what is left
+  local end=$((SECONDS + grace)) n any
+  while :; do
+    any=0
+    for n in "$@"; do
+      if running "$n"; then any=1; else reap "$n"; fi
+    done
+    ((any)) || return 0
+    ((SECONDS < end)) || break
+    sleep 0.1
+  done
+  for n in "$@"; do
+    if running "$n"; then
+      say "$n did not stop within $grace s of SIGTERM: SIGKILL"
+      kill -KILL "${pid[$n]}" 2>/dev/null
+      reap "$n"
+      status[$n]="killed"
+      failed=1
+    fi
+  done
+}
+
+# A process that ended on its own: fine only when it exited with 0.
+declare -A reported=()
+check_ended() {  # NAME -> 0 if still running
+  running "$1" && return 0
+  reap "$1"
+  if [[ ${status[$1]} != 0 && -z ${reported[$1]:-} ]]; then
+    say "$1 failed (exit status ${status[$1]}); see $out/logs/$1.log"
+    reported[$1]=1
+    failed=1
+  fi
+  return 1
+}
+
+say "deployment $dep_name ($deployment), $mode mode, domain $domain, scenario $scenario ($duration s)"
+say "run folder: $out"
+
+controller_profile=""
+if [[ -n ${svc_args_controller+x} ]]; then
+  for ((i = 0; i < ${#svc_args_controller[@]}; i++)); do
+    [[ ${svc_args_controller[i]} == --profile ]] && controller_profile="${svc_args_controller[i + 1]:-}"
+  done
+fi
+rec_cmd=("$bin/amsys-record" --out "$out" --mode "$mode" --dds "$rec_dds" --domain "$domain"
+  --scenario "$scenario" --log-level "$log_level")
+[[ -z $controller_profile ]] || rec_cmd+=(--profile "$controller_profile")
+start record "$rec_core" "${rec_cmd[@]}" "${rec_args[@]}"
+for ((t = 0; t < 100; t++)); do
+  grep -q "amsys-record: recording" "$out/logs/record.log" 2>/dev/null && break
+  check_ended record || break
+  sleep 0.1
+done
+if ! grep -q "amsys-record: recording" "$out/logs/record.log" 2>/dev/null; then
+  say "amsys-record did not start; see $out/logs/record.log"
+  failed=1
+fi
+
+if ((failed == 0)); then
+  for n in "${dep_services[@]}"; do
+    v="${n//-/_}"
+    exe="svc_exe_$v" dds="svc_dds_$v" core="svc_core_$v" args="svc_args_$v[@]"
+    path="$(exe_path "${!exe}")"
+    cmd=("$path" --dds "${!dds}" --domain "$domain" --mode "$mode" --log-level "$log_level")
+    if timeout -k 1 5 "$path" --help 2>/dev/null </dev/null | grep -q -- "--scenario"; then
+      cmd+=(--scenario "$scenario")
+    fi
+    cmd+=("${!args}")
+    start "$n" "${!core}" "${cmd[@]}"
+    say "started $n (pid ${pid[$n]}, ${!dds}${!core:+, core ${!core}})"
+  done
+  sleep 0.5
+  for n in "${dep_services[@]}"; do check_ended "$n" >/dev/null || true; done
+fi
+
+# Healthy: the supervisor reports every known service of the deployment ok (state 0).
+ids=""
+for n in "${dep_services[@]}"; do
+  id="svc_id_${n//-/_}"
+  [[ -n ${!id:-} ]] && ids+="${ids:+,}${!id}"
+done
+if ((failed == 0 && interrupted == 0 && health_timeout > 0)) && [[ -n ${svc_id_supervisor:-} ]]; then
+  end=$((SECONDS + health_timeout)) healthy=0 why=""
+  count=$((5 * ${#dep_services[@]}))
+  while ((SECONDS < end && failed == 0 && interrupted == 0)); do
+    # Only the judge's verdict counts (amsys-topic may end short of --count after it is done).
+    if why="$({ "$bin/amsys-topic" echo health --json --count "$count" --timeout 3 --dds "$rec_dds" \
+      --domain "$domain" --log-level warn 2>/dev/null || true; } |
+      python3 "$root/deploy/deployment.py" health "$ids" 2>&1)"; then
+      healthy=1
+      break
+    fi
+    for n in "${dep_services[@]}"; do check_ended "$n" >/dev/null || true; done
+    [[ -n ${status[$dep_ends_with]:-} ]] && break  # the run is already over (fast lockstep)
+  done
+  if ((healthy)); then
+    say "every service reported ok by the supervisor"
+  elif [[ ${status[$dep_ends_with]:-} == 0 ]]; then
+    say "the run ended before the health check completed"
+  elif ((failed == 0 && interrupted == 0)); then
+    say "not every service was ok within $health_timeout s: ${why:-no health samples}"
+    failed=1
+  fi
+fi
+
+# Until the end of the scenario, a failure, Ctrl-C or --timeout.
+wall_end=$((SECONDS + max_wall))
+while ((failed == 0 && interrupted == 0)); do
+  for n in "${dep_services[@]}"; do check_ended "$n" || true; done
+  [[ -n ${status[$dep_ends_with]:-} ]] && { say "$dep_ends_with ended: end of the run"; break; }
+  check_ended record || { say "amsys-record ended early"; failed=1; break; }
+  if ((SECONDS >= wall_end)); then
+    say "the run did not end within $max_wall s (--timeout)"
+    failed=1
+    break
+  fi
+  sleep 0.2
+done
+((interrupted)) && say "interrupted: stopping"
+stop_all
+for n in "${order[@]}"; do
+  if [[ ${status[$n]:-} != 0 ]]; then
+    failed=1
+    say "$n: exit status ${status[$n]:-unknown}; log: $out/logs/$n.log"
+  fi
+done
+wait 2>/dev/null  # the log prefixers
+
+if ((report)); then
+  if "$bin/amsys-report" "$out" > >(prefixed report) 2>&1; then
+    say "report: $out/summary.md"
+  else
+    say "amsys-report failed; see $out/logs/report.log"
+    failed=1
+  fi
+  wait 2>/dev/null
+fi
+((interrupted)) && exit 130
+if ((failed)); then
+  say "run FAILED: $out"
+  exit 1
+fi
+say "run complete: $out"
+exit 0
