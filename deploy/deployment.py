@@ -3,7 +3,7 @@
 
   deployment.py parse FILE          prints the deployment as bash assignments (for eval)
   deployment.py health ID[,ID...]   reads `amsys-topic echo health --json` lines from stdin;
-                                    exit 0 once every listed service id's latest state is 0 (ok)
+                                    exit 0 once every listed service id was reported ok (state 0)
 
 The deployment format is a small, fixed subset of YAML (deploy/deployments/README.md), read by
 the hand parser below so that the launcher needs nothing beyond python3 itself. Errors name the
@@ -234,8 +234,9 @@ def emit_bash(dep):
 
 
 def health(ids):
+    """Exit 0 when every wanted service id has been reported ok (state 0) at least once."""
     want = {int(i) for i in ids.split(",") if i != ""}
-    latest = {}
+    ok, latest = set(), {}
     for line in sys.stdin:
         line = line.strip()
         if not line.startswith("{"):
@@ -243,14 +244,17 @@ def health(ids):
         try:
             h = json.loads(line)
         except json.JSONDecodeError:
-            continue
+            continue  # a line still being written
         latest[h.get("service_id")] = h.get("state")
-        if all(latest.get(i) == 0 for i in want):
+        if h.get("state") == 0:
+            ok.add(h.get("service_id"))
+        if want <= ok:
             return 0
     names = {v: k for k, v in SERVICE_IDS.items()}
-    bad = [f"{names.get(i, i)}={'unseen' if i not in latest else ['ok', 'degraded', 'lost'][latest[i]] if latest[i] in (0, 1, 2) else latest[i]}"
-           for i in sorted(want) if latest.get(i) != 0]
-    print("not healthy: " + ", ".join(bad), file=sys.stderr)
+    states = {0: "ok", 1: "degraded", 2: "lost"}
+    bad = [f"{names.get(i, i)} {states.get(latest[i], latest[i]) if i in latest else 'unseen'}"
+           for i in sorted(want - ok)]
+    print("never ok: " + ", ".join(bad), file=sys.stderr)
     return 1
 
 

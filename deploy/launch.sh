@@ -194,8 +194,12 @@ check_ended() {  # NAME -> 0 if still running
 say "deployment $dep_name ($deployment), $mode mode, domain $domain, scenario $scenario ($duration s)"
 say "run folder: $out"
 
+# The controller profile, for metrics.json: the controller's --profile argument, else its default
+# as its --help states it.
 controller_profile=""
-if [[ -n ${svc_args_controller+x} ]]; then
+if [[ -n ${svc_exe_controller:-} ]]; then
+  controller_profile="$(timeout -k 1 5 "$(exe_path "$svc_exe_controller")" --help 2>/dev/null </dev/null |
+    sed -n 's/.*--profile TEXT=\([^ ]*\).*/\1/p' | head -n 1)"
   for ((i = 0; i < ${#svc_args_controller[@]}; i++)); do
     [[ ${svc_args_controller[i]} == --profile ]] && controller_profile="${svc_args_controller[i + 1]:-}"
   done
@@ -231,32 +235,37 @@ if ((failed == 0)); then
   for n in "${dep_services[@]}"; do check_ended "$n" >/dev/null || true; done
 fi
 
-# Healthy: the supervisor reports every known service of the deployment ok (state 0).
+# Healthy: the supervisor has reported every known service of the deployment ok (state 0) at
+# least once. (Under load a realtime run may be "degraded" for a while: missed deadlines are
+# counted and reported, not a reason to give up the run.) The samples are kept in
+# DIR/logs/health.jsonl.
 ids=""
 for n in "${dep_services[@]}"; do
   id="svc_id_${n//-/_}"
   [[ -n ${!id:-} ]] && ids+="${ids:+,}${!id}"
 done
 if ((failed == 0 && interrupted == 0 && health_timeout > 0)) && [[ -n ${svc_id_supervisor:-} ]]; then
+  "$bin/amsys-topic" echo health --json --timeout "$health_timeout" --dds "$rec_dds" \
+    --domain "$domain" --log-level warn </dev/null >"$out/logs/health.jsonl" 2>/dev/null &
+  health_pid=$!
   end=$((SECONDS + health_timeout)) healthy=0 why=""
-  count=$((5 * ${#dep_services[@]}))
   while ((SECONDS < end && failed == 0 && interrupted == 0)); do
-    # Only the judge's verdict counts (amsys-topic may end short of --count after it is done).
-    if why="$({ "$bin/amsys-topic" echo health --json --count "$count" --timeout 3 --dds "$rec_dds" \
-      --domain "$domain" --log-level warn 2>/dev/null || true; } |
-      python3 "$root/deploy/deployment.py" health "$ids" 2>&1)"; then
+    if why="$(python3 "$root/deploy/deployment.py" health "$ids" <"$out/logs/health.jsonl" 2>&1)"; then
       healthy=1
       break
     fi
     for n in "${dep_services[@]}"; do check_ended "$n" >/dev/null || true; done
     [[ -n ${status[$dep_ends_with]:-} ]] && break  # the run is already over (fast lockstep)
+    sleep 0.3
   done
+  kill -TERM "$health_pid" 2>/dev/null
+  wait "$health_pid" 2>/dev/null
   if ((healthy)); then
     say "every service reported ok by the supervisor"
   elif [[ ${status[$dep_ends_with]:-} == 0 ]]; then
     say "the run ended before the health check completed"
   elif ((failed == 0 && interrupted == 0)); then
-    say "not every service was ok within $health_timeout s: ${why:-no health samples}"
+    say "not every service was reported ok within $health_timeout s: ${why:-no health samples}"
     failed=1
   fi
 fi
