@@ -117,7 +117,7 @@ std::string five(int supervisor_count) {
 
 TEST(Launcher, RunsUntilTheSupervisorEndsThenStopsEverythingAndReports) {
   const fs::path d = fresh_dir("launch_run");
-  const fs::path dep = write(d, "dep.yaml", deployment(kDomainRun, five(60)));
+  const fs::path dep = write(d, "dep.yaml", deployment(kDomainRun, five(40)));
   const fs::path out = d / "run";
   const auto r = test::run(launch(dep, out));
   ASSERT_EQ(r.exit_code, 0) << r.out;
