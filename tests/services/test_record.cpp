@@ -133,7 +133,7 @@ planning::TrajectorySegment planned_move() {
   planning::Vec6 from, to;
   from << 0, 0, 1, 0, 0, 0;
   to << 0.1, 0, 1.05, 0.2, 0.1, -0.1;
-  return planning::TrajectorySegment::rest_to_rest(0.05, 0.1, from, to);
+  return planning::TrajectorySegment::rest_to_rest(0.06, 0.12, from, to);  // not k * 1e-9 s
 }
 
 std::array<double, 6> command_u(std::uint64_t k) {
@@ -275,9 +275,11 @@ TEST(SimLayout, StepsLeaveInOrderEachWithItsOwnSamples) {
     EXPECT_EQ(truth.at(k, "payload[kg]"), faulty ? 0.15 : 0.0) << k;
     const planning::ZetaReference r =
         plan.sample(record::plant_seconds(static_cast<std::int64_t>(k) * 1'000'000));
-    EXPECT_DOUBLE_EQ(ref.at(k, "x_r[m]"), r.position[0]);
-    EXPECT_DOUBLE_EQ(ref.at(k, "theta1_r[rad]"), r.position[4]);
-    EXPECT_DOUBLE_EQ(ref.at(k, "xd_r[m/s]"), r.velocity[0]);
+    // Bit for bit: segment times cross the topic in ns and come back as the same seconds.
+    EXPECT_EQ(ref.at(k, "x_r[m]"), r.position[0]) << k;
+    EXPECT_EQ(ref.at(k, "theta1_r[rad]"), r.position[4]) << k;
+    EXPECT_EQ(ref.at(k, "xd_r[m/s]"), r.velocity[0]) << k;
+    EXPECT_EQ(ref.at(k, "xdd_r[m/s^2]"), r.acceleration[0]) << k;
     EXPECT_EQ(cons.at(k, "active[-]"), static_cast<double>(status_k % 3));
     EXPECT_EQ(cons.at(k, "plant_clip[-]"), k == kClippedStep ? 1.0 : 0.0) << k;
     EXPECT_EQ(cons.at(k, "guard_clip[-]"), k == 200 ? 1.0 : 0.0) << k;

@@ -165,8 +165,8 @@ void SimLayoutWriter::on(const msg::TrajectorySegment& m) {
   try {
     for (const auto& [id, s] : plan) {
       planning::TrajectorySegment seg;
-      seg.t0_s = plant_seconds(s.t0_ns);
-      seg.duration_s = plant_seconds(s.duration_ns);
+      seg.t0_s = segment_seconds(s.t0_ns);
+      seg.duration_s = segment_seconds(s.duration_ns);
       seg.p0 = vec<6>(s.p0);
       seg.v0 = vec<6>(s.v0);
       seg.a0 = vec<6>(s.a0);

@@ -137,9 +137,15 @@ class SimLayoutWriter {
   SimLayoutCounts counts_;
 };
 
-// Plant time in seconds of a stamp, as the services convert it.
+// Plant time of a sample's stamp in seconds, as model::PlantSample::t computes it (and the
+// controller service, so the reference is sampled at the same instant).
 inline double plant_seconds(std::int64_t stamp_ns) {
   return static_cast<double>(stamp_ns) * 1e-9;
+}
+// Start and length of a trajectory segment in seconds, as the controller service converts them:
+// division keeps whole and decimal seconds exact (60 s stays 60.0, as in the scenario file).
+inline double segment_seconds(std::int64_t ns) {
+  return static_cast<double>(ns) / 1e9;
 }
 
 }  // namespace amsys::record
