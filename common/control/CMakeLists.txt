@@ -18,3 +18,11 @@ target_link_libraries(amsys_control PUBLIC Eigen3::Eigen amsys_model amsys_estim
 add_executable(amsys-design ${PROJECT_SOURCE_DIR}/tools/design/amsys_design.cpp)
 target_compile_options(amsys-design PRIVATE ${AMSYS_WARNINGS})
 target_link_libraries(amsys-design PRIVATE amsys_control nlohmann_json::nlohmann_json)
+
+if(AMSYS_BUILD_BENCHMARKS)
+  add_executable(bench_controller bench/bench_controller.cpp)
+  target_compile_options(bench_controller PRIVATE ${AMSYS_WARNINGS})
+  target_link_libraries(bench_controller PRIVATE amsys_control benchmark::benchmark)
+  target_compile_definitions(bench_controller PRIVATE
+    AMSYS_CONTROLLER_YAML="${PROJECT_SOURCE_DIR}/deploy/config/controller.yaml")
+endif()

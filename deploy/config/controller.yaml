@@ -90,7 +90,7 @@ profiles:
       rotor_share: [0.4, 0.2, 0.2, 0.2] # [z, psi, theta, phi] shares of each rotor's margin per step; sum 1: jointly feasible (docs/control.md)
       tilt_limit: 0            # rad; the paper bounds only the actuators
       max_sweeps: 80           # Hildreth sweeps (Wang's code uses 38)
-      tolerance: 1.0e-10       # Hildreth stop: |d lambda|^2
+      tolerance: 1.0e-8        # Hildreth stop: |d lambda|^2 <= tol max(1, |lambda|^2); 1e-10 doubled the constrained step cost with identical closed-loop results
   paper-stable:
     description: "Table 1 with the x/y loops redesigned slower (beta_xy = 1, pole = alpha + 2 beta) for time-scale separation"
     period: 0.001            # s; as paper
@@ -173,7 +173,7 @@ profiles:
       rotor_share: [0.4, 0.2, 0.2, 0.2] # [z, psi, theta, phi] shares of each rotor's margin per step; sum 1: jointly feasible (docs/control.md)
       tilt_limit: 0            # rad; the paper bounds only the actuators
       max_sweeps: 80           # Hildreth sweeps (Wang's code uses 38)
-      tolerance: 1.0e-10       # Hildreth stop: |d lambda|^2
+      tolerance: 1.0e-8        # Hildreth stop: |d lambda|^2 <= tol max(1, |lambda|^2); 1e-10 doubled the constrained step cost with identical closed-loop results
   tuned:
     description: "DOb + Laguerre MPC redesigned: kf estimator, feedforward, sigma loop as a whole, LQR-matched poles"
     period: 0.001            # s; as paper
@@ -258,4 +258,4 @@ profiles:
       rotor_share: [0.4, 0.2, 0.2, 0.2] # [z, psi, theta, phi] shares of each rotor's margin per step; sum 1: jointly feasible
       tilt_limit: 0.35         # rad; keeps the eq. (16) small-angle reference in its valid range
       max_sweeps: 80           # Hildreth sweeps
-      tolerance: 1.0e-10       # Hildreth stop: |d lambda|^2
+      tolerance: 1.0e-8        # Hildreth stop: |d lambda|^2 <= tol max(1, |lambda|^2); 1e-10 doubled the constrained step cost with identical closed-loop results

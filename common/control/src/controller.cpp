@@ -82,6 +82,7 @@ ControllerDesign::ControllerDesign(const ControllerProfile& profile,
   estimation::validate_estimator_config(estimator_);
   qp_options_.max_sweeps = profile_.constraints.max_sweeps;
   qp_options_.tolerance = profile_.constraints.tolerance;
+  qp_options_.warm_start = true;
   // eq. (17) is applied block-wise: check that B6 is block diagonal for this vehicle.
   const model::Mat86 b = model::input_matrix(vehicle_, model::Vec8::Zero());
   if (b.block<4, 2>(2, 4).norm() > 1e-12 || b.block<2, 4>(6, 0).norm() > 1e-12) {
@@ -122,13 +123,10 @@ AxisSolve ControllerDesign::solve_axis(int q_index, const Eigen::Vector3d& x_err
   AxisMpc::EtaVector eta(a.design.params.terms);
   eta.noalias() = a.eta_gain * x_err;
   s.qp = hildreth_solve(a.omega_inv, a.rows, a.h, m_eta0, gamma, eta, work, qp_options_);
-  if (s.qp.converged && eta.allFinite()) {
-    s.rate = a.l0.dot(eta);
-    return s;
-  }
-  // Hildreth's dual grows without bound when the instants' bounds cannot all hold (the
-  // predicted input cannot turn fast enough). Fall back to the exact solution with only the
-  // τ = 0 row, which is the unconstrained rate clipped so that u_k stays in [lo, hi].
+  if (eta.allFinite()) s.rate = a.l0.dot(eta);
+  if (s.qp.converged && eta.allFinite()) return s;
+  // Not converged within the sweep limit: keep the best iterate but enforce the τ = 0 row
+  // exactly (u_k in [lo, hi]), which is what the plant receives.
   s.fallback = true;
   s.rate = std::clamp(s.rate, (lo - u_prev) / profile_.period_s, (hi - u_prev) / profile_.period_s);
   return s;
@@ -141,9 +139,11 @@ Controller::Controller(std::shared_ptr<const ControllerDesign> design)
     : design_(std::move(design)),
       estimator_(design_->estimator_config()),
       dob_(design_->nominal_inertia(), design_->dob_bandwidth(), design_->profile().period_s) {
-  qp_work_.k.resize(kMaxQpConstraints);
-  qp_work_.lambda.resize(kMaxQpConstraints);
-  qp_work_.correction.resize(kMaxQpVariables);
+  for (HildrethWorkspace& w : qp_work_) {
+    w.k.resize(kMaxQpConstraints);
+    w.lambda.setZero(kMaxQpConstraints);
+    w.correction.resize(kMaxQpVariables);
+  }
 }
 
 StartState start_state(const ControllerDesign& design, const model::Vec8& q0) {
@@ -167,6 +167,7 @@ void Controller::reset(const model::Vec8& q0) {
   estimator_.reset(q0, tau_applied_);
   dob_.reset(model::Vec8::Zero(), tau_applied_);
   u_mpc_.setZero();
+  for (HildrethWorkspace& w : qp_work_) w.lambda.setZero();
   out_ = ControllerOutput{};
   out_.u = u0;
   out_.u_unclipped = u0;
@@ -281,7 +282,7 @@ const ControllerOutput& Controller::step_from(const ControllerInput& in,
     const std::size_t i = static_cast<std::size_t>(qi);
     // x = [u_mpc(t - Ts); q̇̂; q̂] (CONTROL.md §6.1), x_s = [q̈_r; q̇_r; q_r] or [0; 0; q_r].
     Eigen::Vector3d x_err(u_mpc_(qi) - rdd, qd(qi) - rd, q(qi) - r);
-    const AxisSolve s = d.solve_axis(qi, x_err, u_mpc_(qi), lo[i], hi[i], bounded[i], qp_work_);
+    const AxisSolve s = d.solve_axis(qi, x_err, u_mpc_(qi), lo[i], hi[i], bounded[i], qp_work_[i]);
     o.active_constraints += s.qp.active;
     o.qp_iterations += s.qp.sweeps;
     o.constrained_axes += s.qp.sweeps > 0 ? 1 : 0;

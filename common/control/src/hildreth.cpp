@@ -21,15 +21,20 @@ QpResult hildreth_solve(const Eigen::Ref<const Eigen::MatrixXd>& e_inv,
       break;
     }
   }
-  if (feasible) return result;
+  if (feasible) {
+    work.lambda.setZero(nc);  // the solution's multipliers: the next warm start begins there
+    return result;
+  }
 
   // Dual: max_λ≥0 -½ λ^T H λ - λ^T k with k = γ + M E^-1 f = γ - M η0.
   work.k.resize(nc);
   work.k = gamma - m_eta0;
-  work.lambda.setZero(nc);
+  if (!options.warm_start || work.lambda.size() != nc || !work.lambda.allFinite()) {
+    work.lambda.setZero(nc);
+  }
   result.converged = false;
   for (int sweep = 0; sweep < options.max_sweeps; ++sweep) {
-    double change = 0.0;
+    double change = 0.0, size = 0.0;
     for (Eigen::Index i = 0; i < nc; ++i) {
       const double hii = h(i, i);
       if (!(hii > 0.0)) continue;  // a zero row constrains nothing
@@ -37,10 +42,13 @@ QpResult hildreth_solve(const Eigen::Ref<const Eigen::MatrixXd>& e_inv,
       const double li = std::max(0.0, -w / hii);
       const double d = li - work.lambda(i);
       change += d * d;
+      size += li * li;
       work.lambda(i) = li;
     }
     result.sweeps = sweep + 1;
-    if (change < options.tolerance) {
+    // Relative to the multipliers' size: Ω (hence λ) scales with the weights, which differ by
+    // orders of magnitude between the axes' designs.
+    if (change <= options.tolerance * std::max(1.0, size)) {
       result.converged = true;
       break;
     }

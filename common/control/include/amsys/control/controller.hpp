@@ -160,9 +160,9 @@ class Controller {
   std::shared_ptr<const ControllerDesign> design_;
   estimation::Estimator estimator_;
   DisturbanceObserver dob_;
-  model::Vec8 u_mpc_ = model::Vec8::Zero();        // u_mpc of the last step (MPC state)
-  model::Vec8 tau_applied_ = model::Vec8::Zero();  // nominal B(q̂) u_applied of the last step
-  HildrethWorkspace qp_work_;
+  model::Vec8 u_mpc_ = model::Vec8::Zero();            // u_mpc of the last step (MPC state)
+  model::Vec8 tau_applied_ = model::Vec8::Zero();      // nominal B(q̂) u_applied of the last step
+  std::array<HildrethWorkspace, kAxisCount> qp_work_;  // per axis: warm-started multipliers
   ControllerOutput out_;
   bool initialized_ = false;
 };

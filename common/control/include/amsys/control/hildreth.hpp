@@ -18,6 +18,10 @@ struct HildrethOptions {
   int max_sweeps = 80;            // Wang uses 38; 80 leaves margin for tight corner cases
   double tolerance = 1e-10;       // stop when ‖Δλ‖² < tolerance
   double active_threshold = 0.0;  // λ_i > threshold counts as an active constraint
+  // Start the sweeps from the multipliers left in the workspace (the previous step's solution of
+  // the same axis): consecutive receding-horizon QPs differ little, and the dual of nearly
+  // parallel instant rows is ill-conditioned, so a cold start needs hundreds of sweeps.
+  bool warm_start = false;
 };
 
 struct QpResult {
@@ -26,7 +30,8 @@ struct QpResult {
   bool converged = true;
 };
 
-// Work buffers of one QP, sized once (fixed capacity: no heap allocation while solving).
+// Work buffers of one QP, sized once (fixed capacity: no heap allocation while solving). With
+// warm_start, `lambda` carries the multipliers from one solve to the next.
 struct HildrethWorkspace {
   QpVector k;
   QpVector lambda;
