@@ -189,19 +189,19 @@ profiles:
       x:
         mn:      1.2     # Table 1 Mn_zeta(1), kg
         dob:     2.4     # Table 1 P_zeta(1), rad/s
-        pole:    16      # CHANGED: alpha + 2 beta, the LQR-matched design (CONTROL.md 6.8)
+        pole:    14      # CHANGED: alpha + 2 beta, the LQR-matched design (CONTROL.md 6.8)
         terms:   6       # Table 1 b
         horizon: 70      # Table 1 Tp, s (continuous-time reading, CONTROL.md 6.8)
         alpha:   10      # Table 1 alpha_mpc_zeta, 1/s
-        beta:    3       # CHANGED: poles near -6, well below the attitude loop (-20); 2 recovered slower, 5 diverged (CONTROL.md 6.9)
+        beta:    2       # CHANGED: poles near -4, five times below the attitude loop (CONTROL.md 6.9); x-theta cascade damping 0.24 (amsys-design); 3 recovers faster but leaves 0.07, 4 is unstable
       y:
         mn:      1.2     # Table 1 Mn_zeta(2), kg
         dob:     2.4     # Table 1 P_zeta(2), rad/s
-        pole:    16      # CHANGED: alpha + 2 beta, the LQR-matched design (CONTROL.md 6.8)
+        pole:    14      # CHANGED: alpha + 2 beta, the LQR-matched design (CONTROL.md 6.8)
         terms:   6       # Table 1 b
         horizon: 70      # Table 1 Tp, s (continuous-time reading, CONTROL.md 6.8)
         alpha:   10      # Table 1 alpha_mpc_zeta, 1/s
-        beta:    3       # CHANGED: poles near -6, well below the attitude loop (-20); 2 recovered slower, 5 diverged (CONTROL.md 6.9)
+        beta:    2       # CHANGED: poles near -4, five times below the attitude loop (CONTROL.md 6.9); x-theta cascade damping 0.24 (amsys-design); 3 recovers faster but leaves 0.07, 4 is unstable
       z:
         mn:      2       # Table 1 Mn_zeta(3), kg
         dob:     14.5    # Table 1 P_zeta(3), rad/s
