@@ -92,7 +92,7 @@ int main(int argc, char** argv) {
             return;
           }
           const std::int64_t t0 = util::monotonic_ns();
-          const double t = seconds(e.stamp_ns);
+          const double t = plant_seconds(e.stamp_ns);
           const planning::ZetaReference ref = trajectory.sample(t);
           control::ControllerInput in;
           in.t = t;

@@ -30,3 +30,20 @@ amsys_add_gtest(test_services_distributed LABEL services SERIAL TIMEOUT 400
 target_compile_definitions(test_services_distributed PRIVATE ${services_system_defs})
 add_dependencies(test_services_distributed amsys-plant amsys-estimator amsys-planner
   amsys-controller amsys-supervisor amsys-sim)
+
+# DDS-free service cores (common/services): in-process closed loops, no DDS, no processes.
+if(TARGET amsys_service_core AND TARGET amsys_sim)
+  set(services_core_test_defs AMSYS_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+  amsys_add_gtest(test_core_plant_node LABEL services TIMEOUT 120
+    SOURCES test_core_plant_node.cpp LIBS amsys_service_core)
+  target_compile_definitions(test_core_plant_node PRIVATE ${services_core_test_defs})
+  amsys_add_gtest(test_core_diagnosis LABEL services TIMEOUT 120
+    SOURCES test_core_diagnosis.cpp LIBS amsys_service_core amsys_sim)
+  target_compile_definitions(test_core_diagnosis PRIVATE ${services_core_test_defs})
+endif()
+# --- end of the DDS-free service cores ---
+amsys_add_gtest(test_services_realtime LABEL services SERIAL TIMEOUT 120
+  SOURCES test_realtime.cpp LIBS amsys_transport)
+target_compile_definitions(test_services_realtime PRIVATE ${services_system_defs})
+add_dependencies(test_services_realtime amsys-plant amsys-estimator amsys-planner
+  amsys-controller amsys-supervisor amsys-fault)

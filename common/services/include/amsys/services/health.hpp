@@ -21,7 +21,7 @@ const char* service_name(ServiceKind s);
 enum class HealthLevel : std::uint8_t { ok = 0, degraded = 1, lost = 2 };
 
 struct HealthOptions {
-  double stale_s = 0.5;            // periodic output silent this long: lost
+  double stale_s = 0.1;            // periodic output silent this long (100 periods): lost
   double degraded_window_s = 1.0;  // deadline misses counted over this window
   int degraded_misses = 5;         // this many in the window: degraded
 };

@@ -1,0 +1,19 @@
+# Services test: 10 s of hover, then one end-effector goal (3 s), then hold; the paper's noise.
+name: realtime-hover
+description: 10 s hover, one quintic move 10-13 s to the paper's first goal, hold to 15 s.
+duration_s: 15
+control_rate_hz: 1000
+seed: 3
+initial_zeta: [0, 0, 1, 0, 0, 0]
+noise:
+  mean: 1.0e-3
+  std: 5.0e-3
+goals:
+  # zeta = [0.3, 0.2, 1.2, 0.3, 0.3, -0.3] at hover attitude, as in paper.yaml
+  - start_s: 10
+    duration_s: 3
+    position: [0.32372018749440606, 0.27331908231143121, 0.93622627464298169]
+    rotation:
+      - [0.19888960648378226, -0.93847623504397293, -0.28232123669751763]
+      - [0.35704397161736651, -0.19888960648378226, 0.91266780745483911]
+      - [-0.91266780745483911, -0.28232123669751763, 0.29552020666133955]

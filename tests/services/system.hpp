@@ -1,0 +1,66 @@
+#pragma once
+// The five services as real processes on one domain, for the services tests.
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "../transport/process.hpp"
+
+namespace amsys::test {
+
+struct Vendors {
+  std::string plant = "fastdds", estimator = "fastdds", planner = "fastdds", controller = "fastdds",
+              supervisor = "fastdds";
+};
+
+inline std::string scenario_path(const std::string& name) {
+  return std::string(AMSYS_SOURCE_DIR) + "/" + name;
+}
+
+class System {
+ public:
+  System(int domain, const std::string& mode, const std::string& scenario, const Vendors& v,
+         const std::string& log_dir)
+      : domain_(domain), mode_(mode), scenario_(scenario), log_dir_(log_dir) {
+    start("estimator", v.estimator, false);
+    start("planner", v.planner, true);
+    start("controller", v.controller, true);
+    start("supervisor", v.supervisor, true);
+    start("plant", v.plant, true);
+  }
+  // (Re)starts one service; its log goes to LOG_DIR/NAME.log (appended on restart).
+  void start(const std::string& name, const std::string& vendor, bool with_scenario) {
+    std::vector<std::string> args{bin("amsys-" + name),    "--dds",  vendor, "--domain",
+                                  std::to_string(domain_), "--mode", mode_};
+    if (with_scenario) {
+      args.push_back("--scenario");
+      args.push_back(scenario_);
+    }
+    const std::string log = log_dir_ + "/" + name + (restarts_++ > 4 ? "-restart" : "") + ".log";
+    children_[index(name)] = std::make_unique<Child>(args, log);
+  }
+  Child& child(const std::string& name) { return *children_[index(name)]; }
+  void stop_all() {
+    for (auto& c : children_)
+      if (c) c->signal(SIGTERM);
+    for (auto& c : children_)
+      if (c) c->wait();
+  }
+  ~System() {
+    for (auto& c : children_) c.reset();
+  }
+
+ private:
+  static int index(const std::string& name) {
+    const char* names[] = {"plant", "estimator", "planner", "controller", "supervisor"};
+    for (int i = 0; i < 5; ++i)
+      if (name == names[i]) return i;
+    return 0;
+  }
+  int domain_;
+  std::string mode_, scenario_, log_dir_;
+  int restarts_ = 0;
+  std::unique_ptr<Child> children_[5];
+};
+
+}  // namespace amsys::test

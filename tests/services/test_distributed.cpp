@@ -1,0 +1,129 @@
+// The five services over real DDS on loopback (domains 200-215).
+#include <gtest/gtest.h>
+
+#include <atomic>
+#include <cmath>
+#include <fstream>
+#include <mutex>
+#include <sstream>
+#include <thread>
+
+#include "amsys/transport/transport.hpp"
+#include "amsys/util/system.hpp"
+#include "system.hpp"
+
+using namespace amsys;
+using namespace amsys::transport;
+using namespace std::chrono_literals;
+
+namespace {
+
+std::unique_ptr<Participant> observer(int domain, LoopMode mode, Vendor v = Vendor::cyclonedds) {
+  ParticipantConfig c;
+  c.vendor = v;
+  c.domain = domain;
+  c.mode = mode;
+  return Participant::create(c);
+}
+
+// truth.csv of amsys-sim: seq -> q (8 values).
+std::map<std::uint64_t, std::array<double, 8>> read_sim_truth(const std::string& file) {
+  std::map<std::uint64_t, std::array<double, 8>> rows;
+  std::ifstream in(file);
+  std::string line;
+  std::getline(in, line);  // header: seq,t[s],x[m],...
+  while (std::getline(in, line)) {
+    std::stringstream ss(line);
+    std::string cell;
+    std::getline(ss, cell, ',');
+    const auto seq = std::stoull(cell);
+    std::getline(ss, cell, ',');  // t
+    std::array<double, 8> q{};
+    for (double& v : q) {
+      std::getline(ss, cell, ',');
+      v = std::strtod(cell.c_str(), nullptr);
+    }
+    rows[seq] = q;
+  }
+  return rows;
+}
+
+std::string log_dir(const std::string& name) {
+  const std::string dir = ::testing::TempDir() + name;
+  test::run("rm -rf " + dir + " && mkdir -p " + dir);
+  return dir;
+}
+
+struct Deployment {
+  const char* name;
+  test::Vendors vendors;
+};
+const Deployment kDeployments[] = {
+    {"all_fastdds", {}},
+    {"all_cyclonedds", {"cyclonedds", "cyclonedds", "cyclonedds", "cyclonedds", "cyclonedds"}},
+    {"mixed_vendor", {"cyclonedds", "cyclonedds", "fastdds", "fastdds", "fastdds"}},
+};
+
+class LockstepPaperScenario : public ::testing::TestWithParam<int> {};
+
+TEST_P(LockstepPaperScenario, TruthIsBitIdenticalToAmsysSim) {
+  const Deployment& dep = kDeployments[GetParam()];
+  const int domain = 200 + GetParam();
+  const std::string scenario = test::scenario_path("deploy/scenarios/paper.yaml");
+  const std::string dir = log_dir(std::string("lockstep_") + dep.name);
+  const auto sim = test::run(test::bin("amsys-sim") + " --quiet --scenario " + scenario +
+                             " --out " + dir + "/sim");
+  ASSERT_EQ(sim.exit_code, 0) << sim.out;
+  const auto expected = read_sim_truth(dir + "/sim/truth.csv");
+  ASSERT_GT(expected.size(), 6000u);
+
+  // Every truth sample of the distributed run, by seq.
+  std::vector<std::array<double, 8>> got(80000);
+  std::vector<char> have(80000, 0);
+  std::atomic<std::uint64_t> received{0};
+  auto obs = observer(domain, LoopMode::lockstep);
+  auto truth = obs->reader<msg::Truth>(TopicId::truth, {.on_data = [&](const msg::Truth& t) {
+                                         if (t.seq >= got.size()) return;
+                                         got[t.seq] = t.q;
+                                         have[t.seq] = 1;
+                                         received.fetch_add(1);
+                                       }});
+  test::System system(domain, "lockstep", scenario, dep.vendors, dir);
+  const int supervisor_exit = system.child("supervisor").wait();  // ends with the scenario
+  const std::int64_t t_end = util::monotonic_ns();
+  while (system.child("plant").pid() > 0 && util::monotonic_ns() - t_end < 3'000'000'000LL &&
+         received.load() < 70000) {
+    std::this_thread::sleep_for(50ms);
+  }
+  system.stop_all();
+  EXPECT_EQ(supervisor_exit, 0);
+
+  std::size_t missing = 0, differing = 0;
+  double max_diff = 0;
+  std::uint64_t first_differing = 0;
+  for (const auto& [seq, q] : expected) {
+    if (!have[seq]) {
+      ++missing;
+      continue;
+    }
+    for (int i = 0; i < 8; ++i) {
+      const double d = std::abs(got[seq][i] - q[i]);
+      max_diff = std::max(max_diff, d);
+      if (got[seq][i] != q[i] && differing++ == 0) first_differing = seq;
+    }
+  }
+  std::printf(
+      "%s: %llu truth samples received; %zu sim rows compared, %zu missing, %zu values "
+      "differ (max |diff| %.3g, first at seq %llu)\n",
+      dep.name, static_cast<unsigned long long>(received.load()), expected.size(), missing,
+      differing, max_diff, static_cast<unsigned long long>(first_differing));
+  EXPECT_EQ(missing, 0u);
+  EXPECT_EQ(differing, 0u) << "the distributed lockstep run is not bit-identical to amsys-sim";
+}
+
+INSTANTIATE_TEST_SUITE_P(Deployments, LockstepPaperScenario, ::testing::Range(0, 3),
+                         [](const auto& info) {
+                           return std::string(kDeployments[info.param].name);
+                         });
+
+}  // namespace

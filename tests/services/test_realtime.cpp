@@ -1,0 +1,247 @@
+// The five services in realtime mode on loopback (domains 210-215): the loop holds, the plant's
+// failsafe, refused commands, live fault injection and diagnosis.
+#include <gtest/gtest.h>
+
+#include <atomic>
+#include <cmath>
+#include <mutex>
+#include <thread>
+
+#include "amsys/transport/transport.hpp"
+#include "amsys/util/system.hpp"
+#include "system.hpp"
+
+using namespace amsys;
+using namespace amsys::transport;
+using namespace std::chrono_literals;
+
+namespace {
+
+const char* kScenario = "tests/services/realtime_hover.yaml";
+
+std::unique_ptr<Participant> observer(int domain, Vendor v = Vendor::cyclonedds) {
+  ParticipantConfig c;
+  c.vendor = v;
+  c.domain = domain;
+  return Participant::create(c);
+}
+
+std::string fresh_dir(const std::string& name) {
+  const std::string dir = ::testing::TempDir() + name;
+  test::run("rm -rf " + dir + " && mkdir -p " + dir);
+  return dir;
+}
+
+double now_s() {
+  return static_cast<double>(util::monotonic_ns()) * 1e-9;
+}
+
+// What an operator watching the domain sees.
+struct Watch {
+  std::mutex m;
+  msg::PlantFaultState state{};
+  bool have_state = false;
+  std::uint8_t max_failsafe = 0;
+  bool armed = false;           // failsafe timing recorded only after arm()
+  double failsafe_seen_s = -1;  // wall time the first failsafe state arrived
+  std::int64_t failsafe_stamp_ns = -1;
+  msg::ActuatorCommand last_cmd{};
+  double last_cmd_s = -1;
+  std::uint64_t commands = 0;
+  std::uint64_t commands_outside_limits = 0;
+  std::array<msg::Health, 5> health{};
+  double controller_lost_s = -1;
+  msg::FaultDiagnosis diagnosis{};
+  double max_tilt = 0;
+  double min_z = 10, max_z = -10;
+  std::uint64_t truth = 0;
+
+  std::unique_ptr<Reader<msg::PlantFaultState>> r1;
+  std::unique_ptr<Reader<msg::ActuatorCommand>> r2;
+  std::unique_ptr<Reader<msg::Health>> r3;
+  std::unique_ptr<Reader<msg::FaultDiagnosis>> r4;
+  std::unique_ptr<Reader<msg::Truth>> r5;
+
+  explicit Watch(Participant& p) {
+    r1 = p.reader<msg::PlantFaultState>(TopicId::plant_fault_state,
+                                        {.on_data = [this](const msg::PlantFaultState& s) {
+                                          std::lock_guard lock(m);
+                                          state = s;
+                                          have_state = true;
+                                          max_failsafe = std::max(max_failsafe, s.failsafe);
+                                          if (armed && s.failsafe != 0 && failsafe_seen_s < 0) {
+                                            failsafe_seen_s = now_s();
+                                            failsafe_stamp_ns = s.stamp_ns;
+                                          }
+                                        }});
+    r2 = p.reader<msg::ActuatorCommand>(TopicId::actuator_command,
+                                        {.on_data = [this](const msg::ActuatorCommand& c) {
+                                          std::lock_guard lock(m);
+                                          last_cmd = c;
+                                          last_cmd_s = now_s();
+                                          ++commands;
+                                          const double lo[6] = {0, 0, 0, 0, -0.7, -0.4};
+                                          const double hi[6] = {6, 6, 6, 6, 0.7, 0.4};
+                                          for (int j = 0; j < 6; ++j) {
+                                            if (!(c.u[j] >= lo[j] && c.u[j] <= hi[j])) {
+                                              ++commands_outside_limits;
+                                              break;
+                                            }
+                                          }
+                                        }});
+    r3 = p.reader<msg::Health>(
+        TopicId::health, {.on_data = [this](const msg::Health& h) {
+          std::lock_guard lock(m);
+          if (h.service_id < 5) health[h.service_id] = h;
+          if (armed && h.service_id == 3 && h.state == 2 && controller_lost_s < 0) {
+            controller_lost_s = now_s();
+          }
+        }});
+    r4 = p.reader<msg::FaultDiagnosis>(TopicId::fault_diagnosis,
+                                       {.on_data = [this](const msg::FaultDiagnosis& d) {
+                                         std::lock_guard lock(m);
+                                         diagnosis = d;
+                                       }});
+    r5 = p.reader<msg::Truth>(TopicId::truth, {.on_data = [this](const msg::Truth& t) {
+                                std::lock_guard lock(m);
+                                ++truth;
+                                max_tilt = std::max({max_tilt, std::abs(t.q[4]), std::abs(t.q[5])});
+                                min_z = std::min(min_z, t.q[2]);
+                                max_z = std::max(max_z, t.q[2]);
+                              }});
+  }
+  // Start watching for the failsafe (and a lost controller) from now on.
+  void arm() {
+    std::lock_guard lock(m);
+    armed = true;
+    failsafe_seen_s = -1;
+    failsafe_stamp_ns = -1;
+    controller_lost_s = -1;
+  }
+  template <class F>
+  bool wait_for(F&& done, double timeout_s) {
+    const double end = now_s() + timeout_s;
+    while (now_s() < end) {
+      {
+        std::lock_guard lock(m);
+        if (done()) return true;
+      }
+      std::this_thread::sleep_for(10ms);
+    }
+    return false;
+  }
+};
+
+TEST(Realtime, LoopHoldsThroughHoverAndAGoalWithoutFailsafe) {
+  const int domain = 210;
+  auto obs = observer(domain);
+  Watch w(*obs);
+  test::System system(domain, "realtime", test::scenario_path(kScenario), {},
+                      fresh_dir("rt_hover"));
+  EXPECT_EQ(system.child("supervisor").wait(), 0);
+  std::this_thread::sleep_for(300ms);
+  system.stop_all();
+  std::lock_guard lock(w.m);
+  ASSERT_TRUE(w.have_state);
+  const double periods = 15000.0;
+  std::printf(
+      "commands %llu, plant missed command deadlines %u (%.3f %% of periods), supervisor "
+      "counts missed deadlines: plant %u estimator %u controller %u; max tilt %.3f rad, "
+      "z in [%.3f, %.3f] m\n",
+      static_cast<unsigned long long>(w.commands), w.state.missed_deadlines,
+      100.0 * w.state.missed_deadlines / periods, w.health[0].missed_deadlines,
+      w.health[1].missed_deadlines, w.health[3].missed_deadlines, w.max_tilt, w.min_z, w.max_z);
+  EXPECT_EQ(w.max_failsafe, 0) << "the plant entered failsafe";
+  EXPECT_LT(w.state.missed_deadlines / periods, 0.005);
+  EXPECT_LT(w.health[3].missed_deadlines / periods, 0.005);
+  EXPECT_EQ(w.state.refused_commands, 0u);
+  EXPECT_EQ(w.commands_outside_limits, 0u);
+  EXPECT_GT(w.commands, 0.9 * periods);
+  EXPECT_LT(w.max_tilt, 0.2);
+  EXPECT_GT(w.min_z, 0.9);
+  EXPECT_LT(w.max_z, 1.3);
+}
+
+TEST(Realtime, KilledControllerPutsThePlantInFailsafeAndARestartedOneResumes) {
+  const int domain = 211;
+  auto obs = observer(domain);
+  Watch w(*obs);
+  test::System system(domain, "realtime", test::scenario_path(kScenario), {}, fresh_dir("rt_kill"));
+  ASSERT_TRUE(w.wait_for([&] { return w.commands > 3000; }, 20)) << "loop did not start";
+  w.arm();
+  system.child("controller").signal(SIGKILL);
+  const double killed = now_s();
+  ASSERT_TRUE(w.wait_for([&] { return w.failsafe_seen_s > 0; }, 2)) << "no failsafe";
+  ASSERT_TRUE(w.wait_for([&] { return w.controller_lost_s > 0; }, 2)) << "supervisor silent";
+  {
+    std::lock_guard lock(w.m);
+    const double periods = (w.failsafe_stamp_ns - w.last_cmd.stamp_ns) / 1e6;
+    std::printf(
+        "failsafe at plant time %.1f control periods after the last command; supervisor "
+        "reported the controller lost %.3f s after SIGKILL\n",
+        periods, w.controller_lost_s - killed);
+    EXPECT_LE(periods, 5.0);
+    EXPECT_LT(w.controller_lost_s - killed, 0.5);
+    w.commands_outside_limits = 0;
+  }
+  std::this_thread::sleep_for(500ms);  // into the safe descent
+  system.start("controller", "fastdds", true);
+  const std::uint64_t before = w.commands;
+  ASSERT_TRUE(w.wait_for([&] { return w.commands > before + 1000 && w.state.failsafe == 0; }, 10))
+      << "the restarted controller did not take over";
+  std::this_thread::sleep_for(1s);
+  system.stop_all();
+  std::lock_guard lock(w.m);
+  EXPECT_EQ(w.commands_outside_limits, 0u) << "a command left the actuator limits";
+  EXPECT_EQ(w.state.failsafe, 0);
+  EXPECT_LT(w.max_tilt, 0.3);
+}
+
+TEST(Realtime, BadCommandsAreRefusedAndALiveRotorFaultIsDiagnosed) {
+  const int domain = 212;
+  auto obs = observer(domain);
+  Watch w(*obs);
+  test::System system(domain, "realtime", test::scenario_path(kScenario), {},
+                      fresh_dir("rt_fault"));
+  ASSERT_TRUE(w.wait_for([&] { return w.commands > 2000; }, 20)) << "loop did not start";
+  // A NaN command and an out-of-limit one: refused and counted, the loop goes on.
+  auto bad = obs->writer<msg::ActuatorCommand>(TopicId::actuator_command);
+  ASSERT_TRUE(bad->wait_for_match(5s));
+  msg::ActuatorCommand c{};
+  c.u = {3, 3, 3, 3, 0, 0};
+  c.u[1] = std::nan("");
+  msg::ActuatorCommand too_big{};
+  too_big.u = {50, 3, 3, 3, 0, 0};
+  // Best-effort like every command: send each a few times so at least one of each arrives.
+  for (int i = 0; i < 5; ++i) {
+    bad->write(c);
+    bad->write(too_big);
+    std::this_thread::sleep_for(20ms);
+  }
+  ASSERT_TRUE(w.wait_for([&] { return w.state.refused_commands >= 2; }, 3))
+      << "the plant did not count the refused commands";
+  const std::uint64_t before = w.commands;
+  ASSERT_TRUE(w.wait_for([&] { return w.commands > before + 500; }, 5)) << "the loop stopped";
+  // Rotor 2 loses 30 % while the system runs.
+  const auto fault = test::run(test::bin("amsys-fault") + " --dds cyclonedds --domain " +
+                               std::to_string(domain) + " inject --actuator rotor2 --loss 0.3");
+  const double injected = now_s();
+  EXPECT_EQ(fault.exit_code, 0) << fault.out;
+  EXPECT_NE(fault.out.find("0.70"), std::string::npos) << fault.out;
+  const bool named = w.wait_for([&] { return w.diagnosis.faulty[1]; }, 2.0);
+  const double named_after = now_s() - injected;
+  system.stop_all();
+  std::lock_guard lock(w.m);
+  std::printf("diagnosis: rotor2 %s after %.2f s, estimated loss %.3f; others flagged: %d %d %d\n",
+              named ? "named" : "NOT named", named_after, w.diagnosis.estimated_loss[1],
+              w.diagnosis.faulty[0], w.diagnosis.faulty[2], w.diagnosis.faulty[3]);
+  EXPECT_TRUE(named) << "the supervisor did not name rotor 2 within 2 s";
+  EXPECT_NEAR(w.diagnosis.estimated_loss[1], 0.3, 0.1);
+  EXPECT_FALSE(w.diagnosis.faulty[0] || w.diagnosis.faulty[2] || w.diagnosis.faulty[3]);
+  // The refused commands changed nothing: the loop runs on, out of failsafe. (A preemption
+  // stall of the machine can still trip the deadline for a moment; that is reported, not hidden.)
+  std::printf("worst failsafe state seen during the run: %d\n", w.max_failsafe);
+  EXPECT_EQ(w.state.failsafe, 0);
+}
+
+}  // namespace
