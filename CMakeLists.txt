@@ -55,7 +55,12 @@ function(amsys_add_gtest name)
     list(APPEND props RUN_SERIAL TRUE)
   endif()
   gtest_discover_tests(${name} DISCOVERY_TIMEOUT 120 PROPERTIES ${props})
+  # The unit-test labels also run under the sanitizers in CI: one target builds just those.
+  if(ARG_LABEL MATCHES "^(model|control|util)$")
+    add_dependencies(amsys_unit_tests ${name})
+  endif()
 endfunction()
+add_custom_target(amsys_unit_tests)
 
 # Each library, service and tool folder brings its own CMakeLists.txt.
 foreach(dir

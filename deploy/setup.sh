@@ -4,19 +4,24 @@
 #   deploy/setup.sh               install + build build/
 #   deploy/setup.sh --sanitize    install + build build-asan/ with ASan + UBSan (AMSYS_SANITIZE=ON)
 #   deploy/setup.sh --no-build    install only
+#   deploy/setup.sh --target T    build only target T (and what it needs)
 set -euo pipefail
 
 root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 build_dir="${AMSYS_BUILD_DIR:-$root/build}"
 sanitize=OFF
 do_build=1
-for arg in "$@"; do
+target=()
+while [ $# -gt 0 ]; do
+  arg="$1"
   case "$arg" in
+    --target) target=(--target "$2"); shift ;;
     --sanitize) sanitize=ON; build_dir="${AMSYS_ASAN_BUILD_DIR:-$root/build-asan}" ;;
     --no-build) do_build=0 ;;
-    -h|--help) sed -n '2,7p' "$0" | sed 's/^# \{0,1\}//'; exit 0 ;;
+    -h|--help) sed -n '2,8p' "$0" | sed 's/^# \{0,1\}//'; exit 0 ;;
     *) echo "setup.sh: error: unknown argument '$arg' (see --help)" >&2; exit 2 ;;
   esac
+  shift
 done
 
 packages=(
@@ -48,4 +53,4 @@ if [ ! -f "$build_dir/build.ninja" ]; then
   cmake -S "$root" -B "$build_dir" -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo \
     -DAMSYS_SANITIZE="$sanitize"
 fi
-cmake --build "$build_dir" --parallel "${AMSYS_JOBS:-$(nproc)}"
+cmake --build "$build_dir" --parallel "${AMSYS_JOBS:-$(nproc)}" "${target[@]}"

@@ -10,7 +10,7 @@ status=0
 ctest --test-dir "$root/build" --output-on-failure --parallel "${AMSYS_TEST_JOBS:-2}" \
   --timeout 600 "$@" || status=$?
 if [ -n "${CI:-}" ]; then
-  "$root/deploy/setup.sh" --sanitize
+  "$root/deploy/setup.sh" --sanitize --target amsys_unit_tests
   ctest --test-dir "$root/build-asan" --output-on-failure --parallel "${AMSYS_TEST_JOBS:-2}" \
     --timeout 900 -L "${AMSYS_SANITIZE_LABELS:-model|control|util}" || status=$?
 fi
