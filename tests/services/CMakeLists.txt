@@ -32,7 +32,9 @@ add_dependencies(test_services_distributed amsys-plant amsys-estimator amsys-pla
   amsys-controller amsys-supervisor amsys-sim)
 
 # DDS-free service cores (common/services): in-process closed loops, no DDS, no processes.
-if(TARGET amsys_service_core AND TARGET amsys_sim)
+if(TARGET amsys_service_core AND TARGET amsys_sim
+   AND EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/test_core_plant_node.cpp
+   AND EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/test_core_diagnosis.cpp)
   set(services_core_test_defs AMSYS_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
   amsys_add_gtest(test_core_plant_node LABEL services TIMEOUT 120
     SOURCES test_core_plant_node.cpp LIBS amsys_service_core)
