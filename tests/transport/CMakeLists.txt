@@ -20,4 +20,4 @@ add_dependencies(test_transport_events amsys-topic)
 amsys_add_gtest(test_transport_network LABEL transport SERIAL TIMEOUT 120
   SOURCES test_network.cpp LIBS amsys_transport)
 target_compile_definitions(test_transport_network PRIVATE ${transport_test_defs})
-add_dependencies(test_transport_network amsys-topic amsys-latency)
+add_dependencies(test_transport_network amsys-topic amsys-latency amsys-plant amsys-controller)

@@ -188,6 +188,11 @@ TEST(BadInput, UnknownVendorDomainTopicAndConfigExitTwoWithOneLine) {
       {bin("amsys-latency") + " ping --ping-dds nope", "unknown DDS vendor 'nope'"},
       {"AMSYS_DDS=bogus " + bin("amsys-topic") + " list", "AMSYS_DDS: unknown DDS vendor"},
       {bin("amsys-topic") + " list --dds-interface nosuch0", "no such interface"},
+      {bin("amsys-plant") + " --vehicle /nonexistent/vehicle.yaml", "cannot open file"},
+      {"printf 'profiles: [1,\\n' > /tmp/amsys_bad_profile.yaml && " + bin("amsys-controller") +
+           " --config /tmp/amsys_bad_profile.yaml",
+       "invalid YAML"},
+      {bin("amsys-plant") + " --domain 300", "domain id 300 out of range"},
   };
   for (const auto& c : cases) {
     const auto r = run(c.command);
