@@ -16,6 +16,17 @@ namespace {
 
 const std::string kRoot = AMSYS_SOURCE_DIR;
 
+// Under AddressSanitizer a 70 s run takes about 100 times longer. The bounds are numbers of a
+// deterministic computation, checked in the plain build; the sanitized build runs the code paths
+// once on the short hover scenario (TunedHoldsTheOtherShippedScenariosWithinLimits).
+#if defined(__SANITIZE_ADDRESS__)
+constexpr bool kSanitized = true;
+#else
+constexpr bool kSanitized = false;
+#endif
+#define SKIP_WHEN_SANITIZED() \
+  if (kSanitized) GTEST_SKIP() << "70 s closed-loop bound: checked in the plain build"
+
 sim::Metrics run(const std::string& profile, bool noise, bool faults, bool payload,
                  std::uint64_t seed = 1, const std::string& scenario = "paper.yaml") {
   const planning::Scenario sc = planning::load_scenario(kRoot + "/deploy/scenarios/" + scenario);
@@ -49,12 +60,14 @@ sim::Metrics run(const std::string& profile, bool noise, bool faults, bool paylo
 // paper-stable without noise: stable through the payload and all faults, never outside the
 // limits. Its slow fault recovery is expected (CONTROL.md §6.9) and only reported above.
 TEST(SimClosedLoop, PaperStableWithoutNoiseHoldsThroughFaultsAndPayloadWithinLimits) {
+  SKIP_WHEN_SANITIZED();
   const sim::Metrics m = run("paper-stable", false, true, true);
   EXPECT_FALSE(m.diverged) << m.divergence_reason << " at " << m.diverged_at_s.value_or(-1);
   EXPECT_EQ(m.limit_violation_steps, 0u);
 }
 
 TEST(SimClosedLoop, PaperStableWithoutNoiseFaultsOrPayloadSettlesUnder5mmAfterEachMove) {
+  SKIP_WHEN_SANITIZED();
   const sim::Metrics m = run("paper-stable", false, false, false);
   EXPECT_FALSE(m.diverged);
   ASSERT_EQ(m.goals.size(), 2u);
@@ -67,6 +80,7 @@ class TunedPaperScenario : public ::testing::TestWithParam<std::uint64_t> {};
 
 // The tuned controller on the paper scenario as shipped: noise, faults and payload.
 TEST_P(TunedPaperScenario, MeetsTheBoundsOfTheIssue) {
+  SKIP_WHEN_SANITIZED();
   const sim::Metrics m = run("tuned", true, true, true, GetParam());
   ASSERT_FALSE(m.diverged) << m.divergence_reason << " at " << m.diverged_at_s.value_or(-1);
   EXPECT_EQ(m.limit_violation_steps, 0u);
@@ -83,6 +97,7 @@ TEST_P(TunedPaperScenario, MeetsTheBoundsOfTheIssue) {
 INSTANTIATE_TEST_SUITE_P(Seeds, TunedPaperScenario, ::testing::Values(1u, 2u, 3u));
 
 TEST(SimClosedLoop, TunedWithoutNoiseAndFaultsIsUnder5mmRms) {
+  SKIP_WHEN_SANITIZED();
   const sim::Metrics m = run("tuned", false, false, true);
   EXPECT_FALSE(m.diverged);
   EXPECT_LT(m.overall.ee_rms_m, 0.005);
@@ -92,6 +107,7 @@ TEST(SimClosedLoop, TunedWithoutNoiseAndFaultsIsUnder5mmRms) {
 // default controller holds them within the limits.
 TEST(SimClosedLoop, TunedHoldsTheOtherShippedScenariosWithinLimits) {
   for (const char* scenario : {"hover.yaml", "ramped-fault.yaml"}) {
+    if (kSanitized && std::string(scenario) != "hover.yaml") continue;
     const sim::Metrics m = run("tuned", true, true, true, 1, scenario);
     EXPECT_FALSE(m.diverged) << scenario << ": " << m.divergence_reason;
     EXPECT_EQ(m.limit_violation_steps, 0u) << scenario;

@@ -18,6 +18,13 @@ namespace {
 const std::string kRoot = AMSYS_SOURCE_DIR;
 const std::string kSim = AMSYS_SIM_BINARY;
 
+// Under AddressSanitizer the 70 s paper scenario takes minutes; the 20 s hover one shows the same.
+#if defined(__SANITIZE_ADDRESS__)
+const std::string kDeterminismScenario = "hover.yaml";
+#else
+const std::string kDeterminismScenario = "paper.yaml";
+#endif
+
 struct Result {
   int status = -1;
   std::string output;  // stdout + stderr
