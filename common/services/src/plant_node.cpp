@@ -8,30 +8,73 @@
 
 namespace amsys::services {
 
-model::Vec6 failsafe_command(const model::VehicleParams& nominal, const FailsafeOptions& o,
-                             const model::Vec8& q, const model::Vec8& qd,
-                             const model::Vec8& q_hold) {
-  using namespace model;
-  const double m = total_mass(nominal, false);
-  const double tilt = std::max(0.5, std::cos(q[kTheta]) * std::cos(q[kPhi]));
-  // Vertical speed held at -descent_rate; thrust tilted back to the vertical.
-  const double thrust = m * (nominal.g + o.vertical_kv * (-o.descent_rate_mps - qd[kZ])) / tilt;
-  const double mx = -o.attitude_kp * q[kPhi] - o.attitude_kd * qd[kPhi];
-  const double my = -o.attitude_kp * q[kTheta] - o.attitude_kd * qd[kTheta];
-  const double mz = -o.yaw_kd * qd[kPsi];
-  // Inverse of N's rows (z, psi, theta, phi) for the + layout of CONTROL.md §1.3.
+namespace {
+
+// The + layout of CONTROL.md 1.3 under the nominal allocation: rotor j at angle -90 j degrees;
+// [T, m_x, m_y, m_z] = [sum F, d (F4 - F2), d (F3 - F1), gamma (F1 - F2 + F3 - F4)].
+model::Vec6 rotor_inverse(const model::VehicleParams& nominal, double thrust, double mx, double my,
+                          double mz) {
   const double d = nominal.d;
   const double gamma = nominal.gamma[0];
-  Vec6 u;
+  model::Vec6 u = model::Vec6::Zero();
   u[0] = thrust / 4 - my / (2 * d) + mz / (4 * gamma);
   u[1] = thrust / 4 - mx / (2 * d) - mz / (4 * gamma);
   u[2] = thrust / 4 + my / (2 * d) + mz / (4 * gamma);
   u[3] = thrust / 4 + mx / (2 * d) - mz / (4 * gamma);
+  return u;
+}
+
+double tilt_factor(const model::Vec8& q) {
+  return std::max(0.5, std::cos(q[model::kTheta]) * std::cos(q[model::kPhi]));
+}
+
+}  // namespace
+
+FailsafeState failsafe_start(const model::VehicleParams& nominal, const FailsafeOptions& o,
+                             const model::Vec8& q, const model::Vec6& u_last) {
+  // u_last: the low-passed command of the normal mode (PlantNode), the trim to start from.
+  using namespace model;
+  FailsafeState s;
+  s.q_hold = q;
+  const double d = nominal.d;
+  const double gamma = nominal.gamma[0];
+  const double weight = total_mass(nominal, false) * nominal.g;
+  const double thrust = u_last[0] + u_last[1] + u_last[2] + u_last[3];
+  const double tmax = o.thrust_trim_max * weight;
+  const double mmax = o.moment_trim_max;
+  s.vertical_trim = std::clamp(thrust * tilt_factor(q) - weight, -tmax, tmax);
+  s.roll_trim = std::clamp(d * (u_last[3] - u_last[1]), -mmax, mmax);
+  s.pitch_trim = std::clamp(d * (u_last[2] - u_last[0]), -mmax, mmax);
+  s.yaw_trim = std::clamp(gamma * (u_last[0] - u_last[1] + u_last[2] - u_last[3]), -mmax, mmax);
+  s.joint_trim = {u_last[4], u_last[5]};
+  return s;
+}
+
+model::Vec6 failsafe_command(const model::VehicleParams& nominal, const FailsafeOptions& o,
+                             const model::Vec8& q, const model::Vec8& qd, double dt,
+                             FailsafeState& s) {
+  using namespace model;
+  const double m = total_mass(nominal, false);
+  const double weight = m * nominal.g;
+  // Vertical speed held at -descent_rate; thrust tilted back to the vertical.
+  const double ev = -o.descent_rate_mps - qd[kZ];
+  const double thrust = (weight + s.vertical_trim + m * o.vertical_kv * ev) / tilt_factor(q);
+  const double mx = s.roll_trim - o.attitude_kp * q[kPhi] - o.attitude_kd * qd[kPhi];
+  const double my = s.pitch_trim - o.attitude_kp * q[kTheta] - o.attitude_kd * qd[kTheta];
+  const double mz = s.yaw_trim - o.yaw_kd * qd[kPsi];
+  Vec6 u = rotor_inverse(nominal, thrust, mx, my, mz);
   for (int j = 0; j < 2; ++j) {
     const int i = kTheta1 + j;
-    u[4 + j] = -o.joint_kp * (q[i] - q_hold[i]) - o.joint_kd * qd[i];
+    u[4 + j] = s.joint_trim[static_cast<std::size_t>(j)] - o.joint_kp * (q[i] - s.q_hold[i]) -
+               o.joint_kd * qd[i];
   }
   for (int j = 0; j < 6; ++j) u[j] = std::clamp(u[j], nominal.u_min[j], nominal.u_max[j]);
+  // Integral terms, bounded (anti-windup).
+  const double tmax = o.thrust_trim_max * weight;
+  const double mmax = o.moment_trim_max;
+  s.vertical_trim = std::clamp(s.vertical_trim + dt * m * o.vertical_ki * ev, -tmax, tmax);
+  s.roll_trim = std::clamp(s.roll_trim - dt * o.attitude_ki * q[kPhi], -mmax, mmax);
+  s.pitch_trim = std::clamp(s.pitch_trim - dt * o.attitude_ki * q[kTheta], -mmax, mmax);
   return u;
 }
 
@@ -47,6 +90,7 @@ PlantNode::PlantNode(const model::VehicleParams& params, const model::PlantOptio
     : params_(params), plant_(params, plant), options_(failsafe) {
   last_valid_ = model::hover_inputs(params, plant.payload_attached);
   applied_ = last_valid_;
+  u_filtered_ = last_valid_;
   pending_clears_.reserve(64);
   last_gains_ = plant_.gains_now();
   last_payload_ = plant_.payload_attached();
@@ -55,6 +99,7 @@ PlantNode::PlantNode(const model::VehicleParams& params, const model::PlantOptio
 bool PlantNode::on_command(const model::Vec6& u, double now_s) {
   if (!command_valid(params_, u)) {
     ++refused_;
+    event_received_ = true;  // reported with the next fault-state sample
     return false;
   }
   last_valid_ = u;
@@ -64,7 +109,7 @@ bool PlantNode::on_command(const model::Vec6& u, double now_s) {
 }
 
 bool PlantNode::on_fault(const ScheduledFault& f) {
-  const double start_s = f.at_ns < 0 ? plant_.time() : static_cast<double>(f.at_ns) * 1e-9;
+  const double start_s = f.at_ns < 0 ? plant_.time() : static_cast<double>(f.at_ns) / 1e9;
   if (f.actuator > 5 || f.action > 2) {
     ++refused_events_;
     return false;
@@ -75,8 +120,8 @@ bool PlantNode::on_fault(const ScheduledFault& f) {
     spec.loss = f.loss;
     spec.drag_ratio_gain = f.drag_ratio_gain;
     spec.start_s = start_s;
-    spec.ramp_s = static_cast<double>(f.ramp_ns) * 1e-9;
-    spec.duration_s = static_cast<double>(f.duration_ns) * 1e-9;
+    spec.ramp_s = static_cast<double>(f.ramp_ns) / 1e9;
+    spec.duration_s = static_cast<double>(f.duration_ns) / 1e9;
     try {
       plant_.inject_fault(spec);
     } catch (const std::invalid_argument&) {
@@ -96,7 +141,7 @@ bool PlantNode::on_fault(const ScheduledFault& f) {
     pending_clears_.insert(it, c);
   }
   last_command_id_ = f.command_id;
-  changed_ = true;
+  event_received_ = true;
   return true;
 }
 
@@ -105,14 +150,14 @@ bool PlantNode::on_payload(const ScheduledPayload& p) {
     ++refused_events_;
     return false;
   }
-  const double t = p.at_ns < 0 ? plant_.time() : static_cast<double>(p.at_ns) * 1e-9;
+  const double t = p.at_ns < 0 ? plant_.time() : static_cast<double>(p.at_ns) / 1e9;
   if (p.attach) {
     plant_.schedule_payload_attach(t, p.mass_kg);
   } else {
     plant_.schedule_payload_release(t);
   }
   last_command_id_ = p.command_id;
-  changed_ = true;
+  event_received_ = true;
   return true;
 }
 
@@ -140,11 +185,14 @@ const model::PlantSample& PlantNode::step(double now_s, bool use_failsafe) {
       if (mode_ == FailsafeMode::normal) {
         ++missed_;
         mode_ = FailsafeMode::holding;
+        // Hold what was applied last: the last valid command, or the blend if the commands
+        // stopped again while coming back from a safe descent (no jump either way).
+        hold_u_ = applied_;
         resume_started_s_ = -1.0;
       }
       if (mode_ == FailsafeMode::holding && age > options_.command_deadline_s + options_.grace_s) {
         mode_ = FailsafeMode::safe_descent;
-        q_hold_ = plant_.last().q_true;
+        failsafe_state_ = failsafe_start(params_, options_, plant_.last().q_true, u_filtered_);
         ++failsafe_entries_;
       }
     } else if (mode_ != FailsafeMode::normal) {
@@ -154,9 +202,11 @@ const model::PlantSample& PlantNode::step(double now_s, bool use_failsafe) {
     }
   }
   model::Vec6 u = last_valid_;
-  if (mode_ == FailsafeMode::safe_descent) {
-    failsafe_u_ =
-        failsafe_command(params_, options_, plant_.last().q_true, plant_.last().qd_true, q_hold_);
+  if (mode_ == FailsafeMode::holding) {
+    u = hold_u_;
+  } else if (mode_ == FailsafeMode::safe_descent) {
+    failsafe_u_ = failsafe_command(params_, options_, plant_.last().q_true, plant_.last().qd_true,
+                                   plant_.options().dt, failsafe_state_);
     u = failsafe_u_;
   } else if (resume_started_s_ >= 0.0) {
     const double s = std::clamp((now_s - resume_started_s_) / options_.resume_blend_s, 0.0, 1.0);
@@ -164,9 +214,13 @@ const model::PlantSample& PlantNode::step(double now_s, bool use_failsafe) {
     if (s >= 1.0) resume_started_s_ = -1.0;
   }
   applied_ = u;
+  // What the vehicle has been flying on, without the controller's step-to-step noise.
+  const double a = std::clamp(plant_.options().dt / options_.trim_filter_s, 0.0, 1.0);
+  u_filtered_ += a * (u - u_filtered_);
   const model::PlantSample& y = plant_.step(u);
-  changed_ = changed_ || mode_ != before || !(y.gains == last_gains_) ||
+  changed_ = event_received_ || mode_ != before || !(y.gains == last_gains_) ||
              y.payload_attached != last_payload_;
+  event_received_ = false;
   last_gains_ = y.gains;
   last_payload_ = y.payload_attached;
   return y;

@@ -3,6 +3,7 @@
 // does around it: it refuses bad commands, applies scheduled faults and payload events at their
 // plant time, and falls back to a documented failsafe when commands stop (DESIGN.md, "Failures").
 
+#include <array>
 #include <cstdint>
 #include <optional>
 #include <vector>
@@ -18,20 +19,47 @@ struct FailsafeOptions {
   double grace_s = 0.02;             // hold the last valid command this long after the deadline
   double descent_rate_mps = 0.3;     // safe descent: vertical speed held by the failsafe
   double resume_blend_s = 0.05;      // back from failsafe: blend to the controller's command
-  double attitude_kp = 0.5;          // N*m/rad, roll/pitch hold
-  double attitude_kd = 0.1;          // N*m*s/rad
-  double yaw_kd = 0.05;              // N*m*s/rad, yaw rate damping
-  double vertical_kv = 2.0;          // 1/s, vertical speed loop
-  double joint_kp = 1.5;             // N*m/rad, joints held where failsafe began
-  double joint_kd = 0.1;             // N*m*s/rad
+  // Gains of the safe descent (docs: failsafe). Tuned in the closed loop of
+  // tests/services/test_core_plant_node.cpp: roll/pitch poles near 10 rad/s (J ~ 0.018 kg m^2),
+  // well below the joints' (~17 rad/s); the vertical PI critically damped at 1.5 rad/s.
+  double attitude_kp = 2.0;      // N*m/rad, roll/pitch hold
+  double attitude_kd = 0.3;      // N*m*s/rad
+  double attitude_ki = 2.0;      // N*m/(rad*s): adapts the roll/pitch trim (faulty rotors)
+  double yaw_kd = 0.05;          // N*m*s/rad, yaw rate damping
+  double vertical_kv = 3.0;      // 1/s, vertical speed loop
+  double vertical_ki = 2.25;     // 1/s^2: adapts the thrust trim (payload, faulty rotors)
+  double joint_kp = 1.5;         // N*m/rad, joints held where failsafe began
+  double joint_kd = 0.1;         // N*m*s/rad
+  double trim_filter_s = 0.5;    // low-pass of the applied command the trim is taken from
+  double thrust_trim_max = 0.5;  // |vertical trim| <= this times the nominal weight
+  double moment_trim_max = 0.5;  // N*m, |roll/pitch/yaw trim|
 };
 
+// What the safe descent starts from and adapts: where the joints are held, and the trim the
+// controller's recent commands carried (the low-passed applied command under the nominal
+// allocation: its vertical force beyond the nominal weight, its moments, its joint torques; one
+// command alone carries the controller's noise). That trim holds the payload and compensates
+// faulty rotors the way the controller did; the integral terms then adapt it.
+struct FailsafeState {
+  model::Vec8 q_hold = model::Vec8::Zero();
+  double vertical_trim = 0.0;          // N, world vertical, beyond the nominal weight
+  double roll_trim = 0.0;              // N*m about x_b (phi row)
+  double pitch_trim = 0.0;             // N*m about y_b (theta row)
+  double yaw_trim = 0.0;               // N*m about z_b
+  std::array<double, 2> joint_trim{};  // N*m
+};
+
+FailsafeState failsafe_start(const model::VehicleParams& nominal, const FailsafeOptions& o,
+                             const model::Vec8& q, const model::Vec6& u_trim);
+
 // Safe behaviour of the vehicle's own flight firmware when the controller is gone: hover thrust
-// from the NOMINAL mass with a slow controlled descent, level attitude, joints held. It reads the
-// vehicle's own state (the plant's truth stands in for its onboard sensors).
+// from the NOMINAL mass plus the trim, a slow controlled descent (PI on the vertical speed),
+// level attitude (PID on roll/pitch, yaw rate damped), joints held (PD plus their last torque).
+// It reads the vehicle's own state (the plant's truth stands in for its onboard sensors). Returns
+// the command for this period and advances the integral terms of `state` by dt.
 model::Vec6 failsafe_command(const model::VehicleParams& nominal, const FailsafeOptions& o,
-                             const model::Vec8& q, const model::Vec8& qd,
-                             const model::Vec8& q_hold);
+                             const model::Vec8& q, const model::Vec8& qd, double dt,
+                             FailsafeState& state);
 
 // A command is valid when every entry is finite and inside the physical limits of the vehicle.
 bool command_valid(const model::VehicleParams& params, const model::Vec6& u);
@@ -74,13 +102,16 @@ class PlantNode {
   const model::PlantSample& last() const { return plant_.last(); }
   const model::PlantCore& plant() const { return plant_; }
   FailsafeMode failsafe_mode() const { return mode_; }
+  const FailsafeState& failsafe_state() const { return failsafe_state_; }
   std::uint64_t refused_commands() const { return refused_; }
   std::uint64_t refused_events() const { return refused_events_; }
   std::uint64_t missed_deadlines() const { return missed_; }
   std::uint64_t failsafe_entries() const { return failsafe_entries_; }
   std::uint32_t last_command_id() const { return last_command_id_; }
   std::uint64_t clip_count() const;
-  // True when the applied fault gains, payload or failsafe mode changed in the last step.
+  // True when the applied fault gains, payload or failsafe mode changed in the last step, or a
+  // fault or payload command was accepted or a command refused since the step before it (true
+  // before the first step): the plant then publishes its fault state at once.
   bool state_changed() const { return changed_; }
   const model::Vec6& applied_command() const { return applied_; }
 
@@ -95,7 +126,9 @@ class PlantNode {
   double last_command_s_ = 0.0;
   FailsafeMode mode_ = FailsafeMode::normal;
   double missed_since_s_ = 0.0;
-  model::Vec8 q_hold_ = model::Vec8::Zero();
+  FailsafeState failsafe_state_;
+  model::Vec6 hold_u_ = model::Vec6::Zero();      // applied while holding
+  model::Vec6 u_filtered_ = model::Vec6::Zero();  // low-passed applied command
   model::Vec6 failsafe_u_ = model::Vec6::Zero();
   double resume_started_s_ = -1.0;
   model::Vec6 applied_ = model::Vec6::Zero();
@@ -106,6 +139,7 @@ class PlantNode {
   std::uint64_t failsafe_entries_ = 0;
   std::uint32_t last_command_id_ = 0;
   bool changed_ = true;
+  bool event_received_ = false;
   model::ActuatorGains last_gains_;
   bool last_payload_ = false;
 };
