@@ -43,6 +43,17 @@ if(TARGET amsys_service_core AND TARGET amsys_sim
     SOURCES test_core_diagnosis.cpp LIBS amsys_service_core amsys_sim)
   target_compile_definitions(test_core_diagnosis PRIVATE ${services_core_test_defs})
 endif()
+if(TARGET amsys_service_core AND TARGET amsys_sim
+   AND EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/test_core_estimator_node.cpp)
+  amsys_add_gtest(test_core_estimator_node LABEL services TIMEOUT 120
+    SOURCES test_core_estimator_node.cpp LIBS amsys_service_core amsys_sim)
+  target_compile_definitions(test_core_estimator_node PRIVATE
+    AMSYS_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+endif()
+if(TARGET amsys_service_core AND EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/test_core_health.cpp)
+  amsys_add_gtest(test_core_health LABEL services TIMEOUT 60
+    SOURCES test_core_health.cpp LIBS amsys_service_core)
+endif()
 # --- end of the DDS-free service cores ---
 amsys_add_gtest(test_services_realtime LABEL services SERIAL TIMEOUT 120
   SOURCES test_realtime.cpp LIBS amsys_transport)

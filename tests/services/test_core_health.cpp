@@ -1,0 +1,152 @@
+// services::HealthTracker (issue 5 item 3): the supervisor's judgement of each service from
+// samples, deadline and liveliness events and the staleness of what it sees. Times are the
+// supervisor's monotonic clock in seconds.
+#include <gtest/gtest.h>
+
+#include <string>
+
+#include "amsys/services/health.hpp"
+
+using namespace amsys::services;
+
+namespace {
+
+HealthOptions options() {
+  HealthOptions o;
+  o.stale_s = 0.2;
+  o.degraded_window_s = 1.0;
+  o.degraded_misses = 5;
+  return o;
+}
+
+bool contains(const std::string& s, const std::string& part) {
+  return s.find(part) != std::string::npos;
+}
+
+}  // namespace
+
+TEST(HealthTracker, NamesEveryService) {
+  EXPECT_STREQ(service_name(ServiceKind::plant), "plant");
+  EXPECT_STREQ(service_name(ServiceKind::estimator), "estimator");
+  EXPECT_STREQ(service_name(ServiceKind::planner), "planner");
+  EXPECT_STREQ(service_name(ServiceKind::controller), "controller");
+  EXPECT_STREQ(service_name(ServiceKind::supervisor), "supervisor");
+}
+
+TEST(HealthTracker, UnseenServicesAreLostAndSilenceBeforeTheFirstSampleIsNoMiss) {
+  HealthTracker h(options());
+  for (int s = 0; s < kServiceCount; ++s) {
+    const ServiceHealth& e = h.evaluate(static_cast<ServiceKind>(s), 10.0);
+    EXPECT_EQ(e.level, HealthLevel::lost);
+    EXPECT_EQ(e.last_error, "not seen yet");
+  }
+  for (int k = 0; k < 10; ++k) h.on_deadline_missed(ServiceKind::controller, 10.0 + 0.01 * k);
+  h.on_sample(ServiceKind::controller, 10.2);
+  const ServiceHealth& c = h.evaluate(ServiceKind::controller, 10.2);
+  EXPECT_EQ(c.level, HealthLevel::ok);
+  EXPECT_EQ(c.missed_deadlines, 0u);
+}
+
+// A periodic service (plant, estimator, controller) silent longer than stale_s is lost, and ok
+// again with its next sample.
+TEST(HealthTracker, PeriodicServiceSilentBeyondStaleIsLostUntilItsNextSample) {
+  const HealthOptions o = options();
+  HealthTracker h(o);
+  double t = 100.0;
+  for (int k = 0; k < 500; ++k, t += 0.001) h.on_sample(ServiceKind::controller, t);
+  EXPECT_EQ(h.evaluate(ServiceKind::controller, t).level, HealthLevel::ok);
+  EXPECT_EQ(h.evaluate(ServiceKind::controller, t - 0.001 + o.stale_s * 0.99).level,
+            HealthLevel::ok);
+  const ServiceHealth& lost = h.evaluate(ServiceKind::controller, t - 0.001 + o.stale_s * 1.01);
+  EXPECT_EQ(lost.level, HealthLevel::lost);
+  EXPECT_TRUE(contains(lost.last_error, "no sample for")) << lost.last_error;
+  h.on_sample(ServiceKind::controller, t + 1.0);
+  EXPECT_EQ(h.evaluate(ServiceKind::controller, t + 1.0).level, HealthLevel::ok);
+  // Other services are unaffected.
+  EXPECT_EQ(h.evaluate(ServiceKind::plant, t).level, HealthLevel::lost);
+}
+
+// The shipped default: the controller killed while samples flowed is lost within the issue's
+// 0.5 s.
+TEST(HealthTracker, DefaultStalenessReportsAKilledControllerWithinHalfASecond) {
+  const HealthOptions o{};
+  EXPECT_GT(o.stale_s, 0.0);
+  EXPECT_LT(o.stale_s, 0.5);
+  HealthTracker h(o);
+  h.on_sample(ServiceKind::controller, 5.0);
+  EXPECT_EQ(h.evaluate(ServiceKind::controller, 5.0 + o.stale_s * 0.5).level, HealthLevel::ok);
+  EXPECT_EQ(h.evaluate(ServiceKind::controller, 5.5).level, HealthLevel::lost);
+}
+
+// Planner and supervisor publish on events, not periodically: alive by liveliness alone.
+TEST(HealthTracker, EventDrivenServicesStayOkWhileAliveWithoutSamples) {
+  HealthTracker h(options());
+  h.on_liveliness(ServiceKind::planner, 1, 1.0);
+  EXPECT_EQ(h.evaluate(ServiceKind::planner, 1.0).level, HealthLevel::ok);
+  EXPECT_EQ(h.evaluate(ServiceKind::planner, 60.0).level, HealthLevel::ok);
+  h.mark_ok(ServiceKind::supervisor, 2.0);
+  EXPECT_EQ(h.evaluate(ServiceKind::supervisor, 2.0).level, HealthLevel::ok);
+}
+
+TEST(HealthTracker, LivelinessLostIsLostAndCountedOncePerLoss) {
+  HealthTracker h(options());
+  h.on_sample(ServiceKind::estimator, 1.0);
+  h.on_liveliness(ServiceKind::estimator, 1, 1.0);
+  h.on_liveliness(ServiceKind::estimator, 0, 1.05);
+  h.on_liveliness(ServiceKind::estimator, 0, 1.06);  // a second event for the same loss
+  const ServiceHealth& e = h.evaluate(ServiceKind::estimator, 1.07);
+  EXPECT_EQ(e.level, HealthLevel::lost);
+  EXPECT_EQ(e.last_error, "liveliness lost");
+  EXPECT_EQ(e.liveliness_lost, 1u);
+  // Restarted: alive again and sampling.
+  h.on_liveliness(ServiceKind::estimator, 1, 3.0);
+  h.on_sample(ServiceKind::estimator, 3.0);
+  EXPECT_EQ(h.evaluate(ServiceKind::estimator, 3.0).level, HealthLevel::ok);
+  h.on_liveliness(ServiceKind::estimator, 0, 4.0);
+  EXPECT_EQ(h.evaluate(ServiceKind::estimator, 4.0).liveliness_lost, 2u);
+  // A restarted periodic service that is alive but not sampling yet is still lost (stale).
+  h.on_liveliness(ServiceKind::estimator, 1, 6.0);
+  EXPECT_EQ(h.evaluate(ServiceKind::estimator, 6.0).level, HealthLevel::lost);
+}
+
+// degraded_misses deadline misses within degraded_window_s: degraded; older ones age out; all are
+// counted.
+TEST(HealthTracker, DeadlineMissesInTheWindowDegradeThenAgeOut) {
+  const HealthOptions o = options();
+  HealthTracker h(o);
+  double t = 50.0;
+  h.on_sample(ServiceKind::plant, t);
+  for (int k = 0; k < o.degraded_misses - 1; ++k) {
+    h.on_deadline_missed(ServiceKind::plant, t + 0.1 * k);
+  }
+  t += 0.5;
+  h.on_sample(ServiceKind::plant, t);
+  EXPECT_EQ(h.evaluate(ServiceKind::plant, t).level, HealthLevel::ok);
+  h.on_deadline_missed(ServiceKind::plant, t);
+  const ServiceHealth& d = h.evaluate(ServiceKind::plant, t);
+  EXPECT_EQ(d.level, HealthLevel::degraded);
+  EXPECT_EQ(d.missed_deadlines, static_cast<std::uint32_t>(o.degraded_misses));
+  EXPECT_TRUE(contains(d.last_error, std::to_string(o.degraded_misses) + " missed deadlines"))
+      << d.last_error;
+  // The first misses leave the window; the service keeps sampling.
+  t += o.degraded_window_s * 0.7;
+  h.on_sample(ServiceKind::plant, t);
+  EXPECT_EQ(h.evaluate(ServiceKind::plant, t).level, HealthLevel::ok);
+  EXPECT_EQ(h.evaluate(ServiceKind::plant, t).missed_deadlines,
+            static_cast<std::uint32_t>(o.degraded_misses));
+}
+
+// More misses than the tracker keeps times for: still degraded, all counted.
+TEST(HealthTracker, AStormOfMissesStaysDegradedAndCounted) {
+  HealthTracker h(options());
+  h.on_sample(ServiceKind::controller, 1.0);
+  double t = 1.0;
+  for (int k = 0; k < 1000; ++k) {
+    t += 0.0005;
+    h.on_deadline_missed(ServiceKind::controller, t);
+    h.on_sample(ServiceKind::controller, t);
+  }
+  const ServiceHealth& d = h.evaluate(ServiceKind::controller, t);
+  EXPECT_EQ(d.level, HealthLevel::degraded);
+  EXPECT_EQ(d.missed_deadlines, 1000u);
+}
