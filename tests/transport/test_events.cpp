@@ -9,6 +9,7 @@
 #include "amsys/transport/message_json.hpp"
 #include "amsys/transport/transport.hpp"
 #include "amsys/util/system.hpp"
+#include "directions.hpp"
 #include "fill.hpp"
 #include "process.hpp"
 
@@ -18,18 +19,11 @@ using namespace std::chrono_literals;
 
 namespace {
 
-struct Direction {
-  Vendor writer;
-  Vendor reader;
-};
-const Direction kDirections[] = {{Vendor::fastdds, Vendor::fastdds},
-                                 {Vendor::cyclonedds, Vendor::cyclonedds},
-                                 {Vendor::fastdds, Vendor::cyclonedds},
-                                 {Vendor::cyclonedds, Vendor::fastdds}};
+using test::Direction;
+using test::kDirections;
 
 std::string direction_name(const ::testing::TestParamInfo<int>& info) {
-  const Direction d = kDirections[info.param];
-  return std::string(vendor_name(d.writer)) + "_to_" + std::string(vendor_name(d.reader));
+  return test::direction_name(kDirections[info.param]);
 }
 
 std::unique_ptr<Participant> participant_on(Vendor v, int domain) {

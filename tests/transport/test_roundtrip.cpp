@@ -7,6 +7,7 @@
 
 #include "amsys/transport/message_json.hpp"
 #include "amsys/transport/transport.hpp"
+#include "directions.hpp"
 #include "fill.hpp"
 #include "process.hpp"
 
@@ -16,14 +17,8 @@ using namespace std::chrono_literals;
 
 namespace {
 
-struct Direction {
-  Vendor writer;
-  Vendor reader;
-};
-const Direction kDirections[] = {{Vendor::fastdds, Vendor::fastdds},
-                                 {Vendor::cyclonedds, Vendor::cyclonedds},
-                                 {Vendor::fastdds, Vendor::cyclonedds},
-                                 {Vendor::cyclonedds, Vendor::fastdds}};
+using test::Direction;
+using test::kDirections;
 
 class RoundTrip : public ::testing::TestWithParam<std::tuple<int, int>> {};
 
@@ -67,9 +62,7 @@ TEST_P(RoundTrip, EveryFieldArrivesInTheOtherProcess) {
 std::string case_name(const ::testing::TestParamInfo<RoundTrip::ParamType>& info) {
   const auto [t, d] = info.param;
   std::string name(all_topics()[t].name.substr(6));
-  const Direction dir = kDirections[d];
-  return name + "_" + std::string(vendor_name(dir.writer)) + "_to_" +
-         std::string(vendor_name(dir.reader));
+  return name + "_" + test::direction_name(kDirections[d]);
 }
 
 INSTANTIATE_TEST_SUITE_P(AllTopicsAllDirections, RoundTrip,
