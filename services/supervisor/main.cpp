@@ -219,6 +219,10 @@ int main(int argc, char** argv) {
         diag.faulty[j] = d.faulty[j];
         diag.estimated_loss[j] = d.estimated_loss[j];
         diag.detected_ns[j] = d.detected_t[j] < 0 ? -1 : nanoseconds(d.detected_t[j]);
+        if (!d.faulty[j] && reported[j]) {
+          spdlog::info("diagnosis: actuator {} back to nominal (fault withdrawn)", j);
+          reported[j] = false;
+        }
         if (d.faulty[j] && !reported[j]) {
           const char* names[] = {"rotor1", "rotor2", "rotor3", "rotor4", "joint1", "joint2"};
           spdlog::warn("diagnosis: {} has lost about {:.0f} % (detected at t={:.3f} s)", names[j],
