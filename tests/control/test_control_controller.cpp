@@ -273,7 +273,7 @@ TEST(ControllerProfiles, BadFilesAreRefusedWithTheKeyNamed) {
   ASSERT_NE(tuned_at, std::string::npos);
   ASSERT_EQ(error_of(text), "");
   // Missing key.
-  EXPECT_NE(error_of(replace_once(text, "        beta:    3 ", "        betta:   3 ", tuned_at))
+  EXPECT_NE(error_of(replace_once(text, "        beta:", "        betta:", tuned_at))
                 .find("key 'profiles.tuned.axes.x.betta': unknown key"),
             std::string::npos);
   {
