@@ -5,6 +5,7 @@
 #include <fstream>
 #include <mutex>
 #include <thread>
+#include <vector>
 
 #include "amsys/transport/message_json.hpp"
 #include "amsys/transport/transport.hpp"
@@ -176,5 +177,44 @@ TEST_P(Durability, LateJoiningReaderInAnotherProcessGetsTheLastSample) {
 }
 
 INSTANTIATE_TEST_SUITE_P(AllDirections, Durability, ::testing::Range(0, 4), direction_name);
+
+// Transient-local topics that carry a schedule (fault commands, payload events, goals) keep their
+// whole history depth for a late joiner, not just the last sample: the plant that starts after the
+// supervisor must see every scheduled event.
+class DurableHistory : public ::testing::TestWithParam<int> {};
+
+TEST_P(DurableHistory, LateJoiningReaderGetsEveryKeptSampleInOrder) {
+  const Direction dir = kDirections[GetParam()];
+  const int domain = 160 + GetParam();
+  auto pw = participant_on(dir.writer, domain);
+  auto writer = pw->writer<msg::FaultCommand>(TopicId::fault_command);
+  constexpr int kCount = 5;
+  for (int i = 0; i < kCount; ++i) {
+    msg::FaultCommand c{};
+    c.seq = static_cast<std::uint64_t>(i);
+    c.command_id = static_cast<std::uint32_t>(1001 + i);
+    c.actuator = static_cast<std::uint8_t>(i % 6);
+    c.loss = 0.1 * i;
+    c.drag_ratio_gain = 1.0;
+    c.at_ns = 1'000'000'000LL * i;
+    writer->write(c);
+  }
+  std::this_thread::sleep_for(300ms);
+  const std::string out = ::testing::TempDir() + "history_" + std::to_string(domain) + ".json";
+  test::Child echo({test::bin("amsys-topic"), "echo", "fault_command", "--json", "--count",
+                    std::to_string(kCount), "--timeout", "10", "--dds",
+                    std::string(vendor_name(dir.reader)), "--domain", std::to_string(domain)},
+                   out);
+  EXPECT_EQ(echo.wait(), 0) << "late joiner did not receive all " << kCount << " commands";
+  std::ifstream in(out);
+  std::string line;
+  std::vector<std::uint32_t> ids;
+  while (std::getline(in, line)) {
+    ids.push_back(from_json<msg::FaultCommand>(nlohmann::json::parse(line)).command_id);
+  }
+  EXPECT_EQ(ids, (std::vector<std::uint32_t>{1001, 1002, 1003, 1004, 1005}));
+}
+
+INSTANTIATE_TEST_SUITE_P(AllDirections, DurableHistory, ::testing::Range(0, 4), direction_name);
 
 }  // namespace

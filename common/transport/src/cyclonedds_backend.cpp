@@ -91,6 +91,14 @@ void apply_qos(dds_qos_t* q, const Qos& qos) {
   dds_qset_durability(q, qos.durability == Durability::transient_local
                              ? DDS_DURABILITY_TRANSIENT_LOCAL
                              : DDS_DURABILITY_VOLATILE);
+  if (qos.durability == Durability::transient_local) {
+    // Cyclone keeps for late joiners what the durability-service history says (default: the last
+    // sample only), not the writer's history; Fast DDS keeps the writer's history. Make them agree.
+    dds_qset_durability_service(
+        q, 0, qos.history_depth > 0 ? DDS_HISTORY_KEEP_LAST : DDS_HISTORY_KEEP_ALL,
+        qos.history_depth > 0 ? qos.history_depth : 1, DDS_LENGTH_UNLIMITED, DDS_LENGTH_UNLIMITED,
+        DDS_LENGTH_UNLIMITED);
+  }
   if (qos.deadline.count() > 0) dds_qset_deadline(q, qos.deadline.count());
   if (qos.liveliness_lease.count() > 0) {
     dds_qset_liveliness(q, DDS_LIVELINESS_AUTOMATIC, qos.liveliness_lease.count());
