@@ -3,6 +3,7 @@
 #include <Eigen/Core>
 #include <array>
 #include <chrono>
+#include <cmath>
 #include <cstdint>
 #include <memory>
 #include <string>
@@ -48,9 +49,39 @@ inline double wall_s() {
   return static_cast<double>(util::monotonic_ns()) * 1e-9;
 }
 
+// Every value finite (no NaN, no Inf): what a service accepts from the wire.
+template <std::size_t N>
+bool all_finite(const std::array<double, N>& a) {
+  for (double v : a) {
+    if (!std::isfinite(v)) return false;
+  }
+  return true;
+}
+
+// Counts refused samples of one kind and logs the first, then every 100th, so a flood of bad
+// samples cannot flood the log.
+class RefusalCounter {
+ public:
+  explicit RefusalCounter(std::string what) : what_(std::move(what)) {}
+  template <class... Args>
+  void refuse(spdlog::format_string_t<Args...> reason, Args&&... args) {
+    ++count_;
+    if (count_ == 1 || count_ % 100 == 0) {
+      spdlog::warn("refused {}: {} (refused so far: {})", what_,
+                   fmt::format(reason, std::forward<Args>(args)...), count_);
+    }
+  }
+  std::uint64_t count() const { return count_; }
+
+ private:
+  std::string what_;
+  std::uint64_t count_ = 0;
+};
+
 inline std::unique_ptr<transport::Participant> make_participant(const ServiceOptions& o,
                                                                 const std::string& name,
                                                                 double control_period_s) {
+  apply_scheduling(o);
   transport::ParticipantConfig config = transport::make_participant_config(
       o.common.dds, o.common.domain, o.common.dds_interface, name);
   config.mode = o.lockstep() ? transport::LoopMode::lockstep : transport::LoopMode::realtime;

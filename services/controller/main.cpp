@@ -79,9 +79,14 @@ int main(int argc, char** argv) {
     msg::ControllerStatus status{};
     bool answered_any = false;
     std::uint64_t steps = 0, skipped = 0;
+    RefusalCounter bad_estimates("state estimate");
     auto est_reader = participant->reader<msg::StateEstimate>(
         transport::TopicId::state_estimate, {.on_data = [&](const msg::StateEstimate& e) {
           std::lock_guard lock(m);
+          if (!all_finite(e.q) || !all_finite(e.qd) || !all_finite(e.q_measured)) {
+            bad_estimates.refuse("answering measurement {}: NaN or Inf", e.measurement_seq);
+            return;
+          }
           if (plan_id < plan_needed) {
             ++skipped;
             return;
@@ -131,8 +136,10 @@ int main(int argc, char** argv) {
     while (!util::wait_for_shutdown(1s)) {
     }
     std::lock_guard lock(m);
-    spdlog::info("stopped: {} steps, {} estimates before the plan, last-guard clips {}", steps,
-                 skipped, controller.output().clip_count);
+    spdlog::info(
+        "stopped: {} steps, {} estimates before the plan, {} estimates refused, last-guard clips "
+        "{}",
+        steps, skipped, bad_estimates.count(), controller.output().clip_count);
     return kExitOk;
   });
 }

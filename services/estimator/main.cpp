@@ -6,6 +6,7 @@
 
 #include "../service_io.hpp"
 #include "amsys/services/estimator_node.hpp"
+#include "amsys/services/plant_node.hpp"
 #include "amsys/util/signals.hpp"
 
 using namespace amsys;
@@ -30,6 +31,7 @@ int main(int argc, char** argv) {
     std::optional<msg::Measurement> pending;  // lockstep: waits for the command of seq - 1
     msg::StateEstimate out{};
     std::uint64_t published = 0, duplicates = 0;
+    RefusalCounter bad_measurements("measurement"), bad_commands("actuator command");
 
     auto process = [&](const msg::Measurement& meas) {
       const estimation::StateEstimate& est = node.on_measurement(meas.seq, to_vector<8>(meas.q));
@@ -44,6 +46,10 @@ int main(int argc, char** argv) {
     auto meas_reader = participant->reader<msg::Measurement>(
         transport::TopicId::measurement, {.on_data = [&](const msg::Measurement& meas) {
           std::lock_guard lock(m);
+          if (!all_finite(meas.q)) {
+            bad_measurements.refuse("seq {}: NaN or Inf in q", meas.seq);
+            return;
+          }
           if (node.started() && meas.seq <= node.last_seq()) {
             // A re-sent measurement (lockstep): answer again with the estimate already made.
             ++duplicates;
@@ -59,6 +65,12 @@ int main(int argc, char** argv) {
     auto cmd_reader = participant->reader<msg::ActuatorCommand>(
         transport::TopicId::actuator_command, {.on_data = [&](const msg::ActuatorCommand& c) {
           std::lock_guard lock(m);
+          if (!command_valid(vehicle, to_vector<6>(c.u))) {
+            // The plant refuses it too: it must not feed the estimate either.
+            bad_commands.refuse("answering measurement {}: NaN, Inf or outside the physical limits",
+                                c.measurement_seq);
+            return;
+          }
           if (node.started() && c.measurement_seq == node.last_seq()) {
             node.on_command(c.measurement_seq, to_vector<6>(c.u));
           } else if (!lockstep && node.started()) {
@@ -76,7 +88,10 @@ int main(int argc, char** argv) {
     while (!util::wait_for_shutdown(1s)) {
     }
     std::lock_guard lock(m);
-    spdlog::info("stopped: {} estimates published, {} re-sent measurements", published, duplicates);
+    spdlog::info(
+        "stopped: {} estimates published, {} re-sent measurements, refused {} measurements and "
+        "{} commands",
+        published, duplicates, bad_measurements.count(), bad_commands.count());
     return kExitOk;
   });
 }

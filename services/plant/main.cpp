@@ -230,13 +230,19 @@ int main(int argc, char** argv) {
         const model::PlantSample& y = node.step(wall_s(), true);
         publish(y);
         if (node.failsafe_mode() != last_mode) {
-          if (node.failsafe_mode() == FailsafeMode::normal) {
-            spdlog::warn("commands are back at t={:.3f} s: leaving failsafe", y.t);
+          const FailsafeMode mode = node.failsafe_mode();
+          if (mode == FailsafeMode::holding) {
+            spdlog::warn("command deadline missed at t={:.3f} s: holding the last valid command",
+                         y.t);
+          } else if (mode == FailsafeMode::safe_descent) {
+            spdlog::warn("no valid command for {:.0f} ms at t={:.3f} s: failsafe safe descent",
+                         1e3 * (fo.command_deadline_s + fo.grace_s), y.t);
           } else {
-            spdlog::warn("command deadline missed at t={:.3f} s: failsafe {}", y.t,
-                         node.failsafe_mode() == FailsafeMode::holding ? "hold" : "safe descent");
+            spdlog::warn(
+                "commands are back at t={:.3f} s: {}", y.t,
+                last_mode == FailsafeMode::holding ? "hold ended" : "leaving the safe descent");
           }
-          last_mode = node.failsafe_mode();
+          last_mode = mode;
         }
       }
       std::lock_guard lock(m);

@@ -9,6 +9,7 @@
 #include "../service_io.hpp"
 #include "amsys/services/diagnosis.hpp"
 #include "amsys/services/health.hpp"
+#include "amsys/services/plant_node.hpp"
 #include "amsys/util/signals.hpp"
 
 using namespace amsys;
@@ -131,6 +132,7 @@ int main(int argc, char** argv) {
                                                               std::lock_guard lock(m);
                                                               health.on_sample(
                                                                   ServiceKind::estimator, wall_s());
+                                                              if (!all_finite(x.q)) return;
                                                               q_hat = to_vector<8>(x.q);
                                                               have_estimate = true;
                                                             },
@@ -141,6 +143,10 @@ int main(int argc, char** argv) {
                                                      std::lock_guard lock(m);
                                                      health.on_sample(ServiceKind::controller,
                                                                       wall_s());
+                                                     // What the plant refuses does not act on
+                                                     // the vehicle: not a diagnosis input.
+                                                     if (!command_valid(vehicle, to_vector<6>(x.u)))
+                                                       return;
                                                      u = to_vector<6>(x.u);
                                                      have_command = true;
                                                    },
@@ -161,7 +167,7 @@ int main(int argc, char** argv) {
     auto status = participant->reader<msg::ControllerStatus>(
         transport::TopicId::controller_status, {.on_data = [&](const msg::ControllerStatus& s) {
           std::lock_guard lock(m);
-          if (!have_estimate || !have_command) return;
+          if (!have_estimate || !have_command || !all_finite(s.tau_dis)) return;
           diagnoser.update(seconds(s.stamp_ns), q_hat, to_vector<8>(s.tau_dis), u, payload,
                            payload_kg);
         }});

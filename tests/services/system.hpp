@@ -1,5 +1,7 @@
 #pragma once
 // The five services as real processes on one domain, for the services tests.
+#include <deque>
+#include <fstream>
 #include <memory>
 #include <string>
 #include <vector>
@@ -36,10 +38,33 @@ class System {
       args.push_back("--scenario");
       args.push_back(scenario_);
     }
+    if (mode_ == "realtime") {
+      // As the shipped deployments run them: the loop's services under SCHED_FIFO, so that the
+      // test's own observer and the other processes of the machine do not preempt them.
+      args.push_back("--rt-priority");
+      args.push_back(kRtPriority);
+    }
     const std::string log = log_dir_ + "/" + name + (restarts_++ > 4 ? "-restart" : "") + ".log";
+    logs_[index(name)] = log;
     children_[index(name)] = std::make_unique<Child>(args, log);
   }
   Child& child(const std::string& name) { return *children_[index(name)]; }
+  // The last lines of every service's log, for a failure message.
+  std::string log_tails(int lines = 8) const {
+    std::string all;
+    for (const std::string& log : logs_) {
+      if (log.empty()) continue;
+      std::ifstream in(log);
+      std::deque<std::string> tail;
+      for (std::string line; std::getline(in, line);) {
+        tail.push_back(line);
+        if (static_cast<int>(tail.size()) > lines) tail.pop_front();
+      }
+      all += "--- " + log + "\n";
+      for (const std::string& line : tail) all += line + "\n";
+    }
+    return all;
+  }
   void stop_all() {
     for (auto& c : children_)
       if (c) c->signal(SIGTERM);
@@ -60,6 +85,8 @@ class System {
   int domain_;
   std::string mode_, scenario_, log_dir_;
   int restarts_ = 0;
+  static constexpr const char* kRtPriority = "50";
+  std::string logs_[5];
   std::unique_ptr<Child> children_[5];
 };
 

@@ -96,7 +96,7 @@ TEST_P(LockstepPaperScenario, TruthIsBitIdenticalToAmsysSim) {
     std::this_thread::sleep_for(50ms);
   }
   system.stop_all();
-  EXPECT_EQ(supervisor_exit, 0);
+  EXPECT_EQ(supervisor_exit, 0) << system.log_tails();
 
   std::size_t missing = 0, differing = 0;
   double max_diff = 0;
@@ -117,7 +117,7 @@ TEST_P(LockstepPaperScenario, TruthIsBitIdenticalToAmsysSim) {
       "differ (max |diff| %.3g, first at seq %llu)\n",
       dep.name, static_cast<unsigned long long>(received.load()), expected.size(), missing,
       differing, max_diff, static_cast<unsigned long long>(first_differing));
-  EXPECT_EQ(missing, 0u);
+  EXPECT_EQ(missing, 0u) << system.log_tails();
   EXPECT_EQ(differing, 0u) << "the distributed lockstep run is not bit-identical to amsys-sim";
 }
 

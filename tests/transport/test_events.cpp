@@ -106,6 +106,7 @@ TEST_P(Deadline, QuietAtOneKilohertzAndFiresWithinThreePeriodsAfterTheWriterStop
   const auto delay = std::chrono::nanoseconds(first_miss_ns.load() - last_write_ns);
   std::printf("first deadline event %.2f ms after the last sample (deadline %.1f ms)\n",
               delay.count() / 1e6, deadline.count() / 1e6);
+  EXPECT_GE(delay, deadline) << "the deadline event came before the deadline had passed";
   EXPECT_LE(delay, 3 * deadline);
 }
 

@@ -1,5 +1,11 @@
 #include "amsys/services/service_options.hpp"
 
+#include <thread>
+
+#include "amsys/util/errors.hpp"
+#include "amsys/util/logging.hpp"
+#include "amsys/util/system.hpp"
+
 namespace amsys::services {
 
 void add_service_options(CLI::App& app, ServiceOptions& o, bool scenario, bool vehicle,
@@ -12,6 +18,15 @@ void add_service_options(CLI::App& app, ServiceOptions& o, bool scenario, bool v
                  "realtime: the plant steps on the wall clock; lockstep: the plant waits for "
                  "each command (deterministic)")
       ->check(CLI::IsMember({"realtime", "lockstep"}))
+      ->capture_default_str();
+  app.add_option("--cpu", o.cpu,
+                 "pin the service and its DDS threads to this CPU core (default: unpinned)")
+      ->check(CLI::NonNegativeNumber);
+  app.add_option("--rt-priority", o.rt_priority,
+                 "run the service and its DDS threads under SCHED_FIFO at this priority, 1-99 "
+                 "(needs root or CAP_SYS_NICE; refused: a warning, normal scheduling); 0: normal "
+                 "scheduling")
+      ->check(CLI::Range(0, 99))
       ->capture_default_str();
   if (scenario) app.add_option("--scenario", o.scenario, "scenario file (deploy/scenarios/*.yaml)");
   if (vehicle) {
@@ -38,6 +53,28 @@ control::ControllerProfile load_profile(const ServiceOptions& o, const char* arg
 std::optional<planning::Scenario> load_scenario_if_given(const ServiceOptions& o) {
   if (o.scenario.empty()) return std::nullopt;
   return planning::load_scenario(o.scenario);
+}
+
+void apply_scheduling(const ServiceOptions& o) {
+  if (o.cpu >= 0) {
+    const int cores = static_cast<int>(std::thread::hardware_concurrency());
+    if (cores > 0 && o.cpu >= cores) {
+      throw UsageError("--cpu " + std::to_string(o.cpu) + ": this machine has cores 0.." +
+                       std::to_string(cores - 1));
+    }
+    util::pin_to_cpu(o.cpu);
+    spdlog::info("pinned to CPU {}", o.cpu);
+  }
+  if (o.rt_priority > 0) {
+    if (util::try_realtime_priority(o.rt_priority)) {
+      spdlog::info("SCHED_FIFO priority {}", o.rt_priority);
+    } else {
+      spdlog::warn(
+          "--rt-priority {}: SCHED_FIFO not permitted here (needs root or "
+          "CAP_SYS_NICE); running with normal scheduling",
+          o.rt_priority);
+    }
+  }
 }
 
 }  // namespace amsys::services

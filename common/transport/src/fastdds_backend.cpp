@@ -295,6 +295,19 @@ class FastWriter final : public WriterImpl, public fdds::DataWriterListener {
 };
 
 // ---- reader -----------------------------------------------------------------------------------
+// Fast DDS 2.9 re-arms a reader's deadline timer with the time left truncated to whole
+// milliseconds, so a 3 ms deadline fires 2.0-2.9 ms after the last sample: a third of the
+// events at 1 kHz would be false. Requesting ceil(D) + 1 ms makes it fire no earlier than D after
+// the last sample (and before D + 1 ms), as Cyclone DDS does. A requested deadline longer than
+// the offered one stays compatible with every writer.
+Qos reader_qos(Qos qos) {
+  if (qos.deadline.count() > 0) {
+    const auto ms = std::chrono::ceil<std::chrono::milliseconds>(qos.deadline);
+    qos.deadline = ms + std::chrono::milliseconds(1);
+  }
+  return qos;
+}
+
 class FastReader final : public ReaderImpl, public fdds::DataReaderListener {
  public:
   FastReader(std::shared_ptr<FastParticipant> participant, const TopicSpec& spec, const Qos& qos,
@@ -309,7 +322,7 @@ class FastReader final : public ReaderImpl, public fdds::DataReaderListener {
     type_support_ = participant_->type_support(spec);
     vendor_sample_ = type_support_.create_data();
     fdds::DataReaderQos q = fdds::DATAREADER_QOS_DEFAULT;
-    apply_qos(q, qos);
+    apply_qos(q, reader_qos(qos));
     reader_ =
         participant_->subscriber()->create_datareader(topic, q, this, fdds::StatusMask::all());
     if (reader_ == nullptr) {
