@@ -7,28 +7,12 @@
 #include "../service_io.hpp"
 #include "amsys/control/controller.hpp"
 #include "amsys/planning/trajectory.hpp"
+#include "amsys/transport/trajectory_message.hpp"
 #include "amsys/util/signals.hpp"
 
 using namespace amsys;
 using namespace amsys::services;
 using namespace std::chrono_literals;
-
-namespace {
-
-planning::TrajectorySegment from_message(const msg::TrajectorySegment& s) {
-  planning::TrajectorySegment seg;
-  seg.t0_s = seconds(s.t0_ns);
-  seg.duration_s = seconds(s.duration_ns);
-  seg.p0 = to_vector<6>(s.p0);
-  seg.v0 = to_vector<6>(s.v0);
-  seg.a0 = to_vector<6>(s.a0);
-  seg.pf = to_vector<6>(s.pf);
-  seg.vf = to_vector<6>(s.vf);
-  seg.af = to_vector<6>(s.af);
-  return seg;
-}
-
-}  // namespace
 
 int main(int argc, char** argv) {
   CLI::App app{"Controller service: StateEstimate + trajectory -> ActuatorCommand.",
@@ -68,7 +52,7 @@ int main(int argc, char** argv) {
           plan[s.segment_id] = s;
           if (plan.size() < s.segment_count) return;
           planning::Trajectory t;
-          for (const auto& [id, seg] : plan) t.add(from_message(seg));
+          for (const auto& [id, seg] : plan) t.add(transport::segment_from_message(seg));
           trajectory = std::move(t);
           plan_id = s.plan_id;
           partial.erase(partial.begin(), partial.upper_bound(plan_id));
@@ -123,6 +107,8 @@ int main(int argc, char** argv) {
             status.tau_dis = to_array<8>(out.tau_dis_hat);
             status.qdd_des = to_array<8>(out.qdd_des);
             status.attitude_ref = msg::F64x2{out.theta_ref, out.phi_ref};
+            status.tau_des = to_array<8>(out.tau_des);
+            status.u_unclipped = to_array<6>(out.u_unclipped);
             status.active_constraints = static_cast<std::uint32_t>(out.active_constraints);
             status.qp_iterations = static_cast<std::uint32_t>(out.qp_iterations);
             status.guard_clips = static_cast<std::uint32_t>(out.clip_count);

@@ -5,6 +5,7 @@
 
 #include "../service_io.hpp"
 #include "amsys/planning/planner.hpp"
+#include "amsys/transport/trajectory_message.hpp"
 #include "amsys/util/signals.hpp"
 
 using namespace amsys;
@@ -49,14 +50,7 @@ int main(int argc, char** argv) {
         out.segment_id = static_cast<std::uint32_t>(i);
         out.segment_count = static_cast<std::uint32_t>(segments.size());
         out.plan_id = plan_id;
-        out.t0_ns = nanoseconds(s.t0_s);
-        out.duration_ns = nanoseconds(s.duration_s);
-        out.p0 = to_array<6>(s.p0);
-        out.v0 = to_array<6>(s.v0);
-        out.a0 = to_array<6>(s.a0);
-        out.pf = to_array<6>(s.pf);
-        out.vf = to_array<6>(s.vf);
-        out.af = to_array<6>(s.af);
+        transport::fill_segment(out, s);
         writer->write(out);
       }
       spdlog::info("plan {}: {} segments", plan_id, segments.size());

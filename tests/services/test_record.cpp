@@ -87,7 +87,28 @@ TEST(RecordColumns, FollowTheFieldListsWithTheirUnits) {
   EXPECT_NE(std::find(pong.begin(), pong.end(), "payload.u[5][N|N*m]"), pong.end());
   const auto health = record::topic_columns<msg::Health>();
   EXPECT_EQ(health.front(), "service_id[-]");
-  for (const auto& c : health) EXPECT_EQ(c.find("last_error"), std::string::npos) << c;
+  EXPECT_NE(std::find(health.begin(), health.end(), "last_error[text]"), health.end());
+}
+
+TEST(RecordColumns, TextIsOneQuotedColumnWhateverItHolds) {
+  const fs::path d = fresh_dir("record_text");
+  fs::create_directories(d);
+  const fs::path path = d / "health.csv";
+  {
+    record::TopicCsv<msg::Health> file(path.string());
+    msg::Health h{};
+    h.service_id = 3;
+    const std::string error = "deadline missed, 3 \"periods\"\nagain";
+    std::copy(error.begin(), error.end(), h.last_error.begin());
+    file.write(h, 7);
+    h.last_error.fill('x');  // all 64 bytes, no terminating NUL
+    file.write(h, 8);
+    file.stop();
+  }
+  const std::string text = read_text(path);
+  EXPECT_NE(text.find(",\"deadline missed, 3 \"\"periods\"\" again\","), std::string::npos) << text;
+  EXPECT_NE(text.find(",\"" + std::string(64, 'x') + "\","), std::string::npos) << text;
+  EXPECT_EQ(std::count(text.begin(), text.end(), '\n'), 3) << "header and two rows: " << text;
 }
 
 TEST(RecordColumns, EveryTopicWritesOneValuePerColumn) {
@@ -206,6 +227,8 @@ std::vector<AnyMessage> run_messages() {
       msg::ControllerStatus s{};
       s.measurement_seq = k;
       s.tau_dis[2] = k * 0.01;
+      s.tau_des[2] = k * 0.02;
+      s.u_unclipped[0] = command_u(k)[0] + 0.5;  // the mixer asked for more than the guard let by
       s.attitude_ref = {k * 1e-5, -(k * 1e-5)};
       s.active_constraints = k % 3;
       s.qp_iterations = k % 5;
@@ -265,9 +288,10 @@ TEST(SimLayout, StepsLeaveInOrderEachWithItsOwnSamples) {
     EXPECT_DOUBLE_EQ(meas.at(k, "x[m]"), k * 1e-4 + 1e-3);
     EXPECT_DOUBLE_EQ(est.at(k, "x[m]"), k * 2e-4);
     EXPECT_DOUBLE_EQ(cmd.at(k, "F1[N]"), command_u(k)[0]);
-    EXPECT_TRUE(std::isnan(cmd.at(k, "F1_mix[N]"))) << "the mixer output is on no topic";
     const std::uint64_t status_k = k == kDroppedStatus ? k - 1 : k;  // carried
+    EXPECT_DOUBLE_EQ(cmd.at(k, "F1_mix[N]"), command_u(status_k)[0] + 0.5) << k;
     EXPECT_DOUBLE_EQ(dob.at(k, "tau_dis_z[N]"), status_k * 0.01);
+    EXPECT_DOUBLE_EQ(dob.at(k, "tau_des_z[N]"), status_k * 0.02);
     EXPECT_DOUBLE_EQ(ref.at(k, "theta_r[rad]"), status_k * 1e-5);
     const bool faulty = k >= 100;
     EXPECT_EQ(faults.at(k, "eff_rotor3[-]"), faulty ? 0.7 : 1.0) << k;
@@ -343,6 +367,9 @@ TEST_P(RecordSigterm, LockstepSamplesBeforeTheSignalAreAllInTheCsv) {
     ASSERT_LT(std::chrono::steady_clock::now(), until) << read_text(log);
     std::this_thread::sleep_for(20ms);
   }
+  // Cyclone DDS's reliable reader takes a volatile writer's samples from the first heartbeat it
+  // has seen on; give that heartbeat time to arrive (the test is about the signal, not discovery).
+  std::this_thread::sleep_for(300ms);
 
   // 2000 samples at about 4 kHz, then a stream that goes on while the signal arrives.
   std::atomic<std::uint64_t> published{0};

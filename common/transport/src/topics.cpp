@@ -78,7 +78,8 @@ Qos topic_qos(TopicId id, LoopMode mode, std::chrono::nanoseconds control_period
       qos.deadline = std::chrono::nanoseconds{0};
     }
   }
-  if (id == TopicId::truth && mode == LoopMode::lockstep) {
+  if ((id == TopicId::truth || id == TopicId::controller_status) && mode == LoopMode::lockstep) {
+    // What the recorder assembles into the amsys-sim layout.
     qos.reliability = Reliability::reliable;
     qos.history_depth = 64;
   }

@@ -75,6 +75,19 @@ CsvWriter& CsvWriter::add(double value) {
   return *this;
 }
 
+CsvWriter& CsvWriter::add_text(std::string_view text) {
+  if (text.size() > 4096) text = text.substr(0, 4096);
+  reserve_tail(2 * text.size() + 3);
+  separator();
+  buffer_[used_++] = '"';
+  for (const char c : text) {
+    if (c == '"') buffer_[used_++] = '"';
+    buffer_[used_++] = (c == '\n' || c == '\r') ? ' ' : c;
+  }
+  buffer_[used_++] = '"';
+  return *this;
+}
+
 CsvWriter& CsvWriter::add(std::int64_t value) {
   reserve_tail(kMaxField);
   separator();

@@ -5,6 +5,7 @@
 
 #include "amsys/model/kinematics.hpp"
 #include "amsys/planning/kinematics.hpp"
+#include "amsys/transport/trajectory_message.hpp"
 
 namespace amsys::record {
 
@@ -164,16 +165,7 @@ void SimLayoutWriter::on(const msg::TrajectorySegment& m) {
   planning::Trajectory t;
   try {
     for (const auto& [id, s] : plan) {
-      planning::TrajectorySegment seg;
-      seg.t0_s = segment_seconds(s.t0_ns);
-      seg.duration_s = segment_seconds(s.duration_ns);
-      seg.p0 = vec<6>(s.p0);
-      seg.v0 = vec<6>(s.v0);
-      seg.a0 = vec<6>(s.a0);
-      seg.pf = vec<6>(s.pf);
-      seg.vf = vec<6>(s.vf);
-      seg.af = vec<6>(s.af);
-      t.add(seg);
+      t.add(transport::segment_from_message(s));  // as the controller converts it
     }
   } catch (const std::invalid_argument&) {
     return;  // a plan no controller could use either
@@ -289,10 +281,10 @@ void SimLayoutWriter::emit_next() {
 
   const msg::ActuatorCommand& cmd = *last_command_;
   r.u = vec<6>(cmd.u);
-  r.u_unclipped.setConstant(kNan);  // not on any topic
-  r.tau_des.setConstant(kNan);      // not on any topic
   if (last_status_) {
     const msg::ControllerStatus& st = *last_status_;
+    r.u_unclipped = vec<6>(st.u_unclipped);
+    r.tau_des = vec<8>(st.tau_des);
     r.theta_ref = st.attitude_ref[0];
     r.phi_ref = st.attitude_ref[1];
     r.tau_dis_hat = vec<8>(st.tau_dis);
@@ -304,6 +296,8 @@ void SimLayoutWriter::emit_next() {
     last_guard_clips_ = st.guard_clips;
   } else {
     r.theta_ref = r.phi_ref = kNan;
+    r.u_unclipped.setConstant(kNan);
+    r.tau_des.setConstant(kNan);
     r.tau_dis_hat.setConstant(kNan);
     r.qdd_des.setConstant(kNan);
     r.active_constraints = 0;

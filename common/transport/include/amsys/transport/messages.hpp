@@ -32,7 +32,7 @@ using Text64 = std::array<char, 64>;
   F(std::int64_t, stamp_ns, "ns")        \
   F(std::uint64_t, measurement_seq, "-") \
   F(F64x8, q, "m|rad")                   \
-  F(F64x8, qd, "m/s|rad/s")             \
+  F(F64x8, qd, "m/s|rad/s")              \
   F(F64x8, q_measured, "m|rad")
 
 #define AMSYS_ACTUATOR_COMMAND_FIELDS(F) \
@@ -48,6 +48,8 @@ using Text64 = std::array<char, 64>;
   F(F64x8, tau_dis, "N|N*m")                \
   F(F64x8, qdd_des, "m/s^2|rad/s^2")        \
   F(F64x2, attitude_ref, "rad")             \
+  F(F64x8, tau_des, "N|N*m")                \
+  F(F64x6, u_unclipped, "N|N*m")            \
   F(std::uint32_t, active_constraints, "-") \
   F(std::uint32_t, qp_iterations, "-")      \
   F(std::uint32_t, guard_clips, "-")        \

@@ -3,6 +3,7 @@
 #include <cstdint>
 #include <cstdio>
 #include <string>
+#include <string_view>
 #include <vector>
 
 namespace amsys::util {
@@ -25,6 +26,9 @@ class CsvWriter {
   CsvWriter& add(std::uint64_t value);
   CsvWriter& add(int value) { return add(static_cast<std::int64_t>(value)); }
   CsvWriter& add(bool value) { return add(static_cast<std::int64_t>(value ? 1 : 0)); }
+  // A text field, always quoted (RFC 4180: a quote doubled); line breaks become spaces, so a
+  // row stays one line. At most 4096 bytes of it are written.
+  CsvWriter& add_text(std::string_view text);
   template <typename Vector>
   CsvWriter& add_all(const Vector& values) {
     for (int i = 0; i < static_cast<int>(values.size()); ++i) add(static_cast<double>(values[i]));

@@ -50,8 +50,8 @@ struct SimLayoutOptions {
   // initial ζ from t = 0) until the recorded trajectory says otherwise.
   std::optional<planning::Scenario> scenario;
   // Limits the commands are judged against in metrics.json (Table 1 by default).
-  sim::Vec6 u_min = (sim::Vec6() << 0.0, 0.0, 0.0, 0.0, -0.7, -0.4).finished();
-  sim::Vec6 u_max = (sim::Vec6() << 6.0, 6.0, 6.0, 6.0, 0.7, 0.4).finished();
+  sim::Vec6 u_min = sim::table1_u_min();
+  sim::Vec6 u_max = sim::table1_u_max();
   // A step waits at most this many newer steps for its missing parts, then leaves with the
   // parts it has (the others carried from the step before).
   std::uint64_t max_wait_steps = 2000;
@@ -141,11 +141,6 @@ class SimLayoutWriter {
 // controller service, so the reference is sampled at the same instant).
 inline double plant_seconds(std::int64_t stamp_ns) {
   return static_cast<double>(stamp_ns) * 1e-9;
-}
-// Start and length of a trajectory segment in seconds, as the controller service converts them:
-// division keeps whole and decimal seconds exact (60 s stays 60.0, as in the scenario file).
-inline double segment_seconds(std::int64_t ns) {
-  return static_cast<double>(ns) / 1e9;
 }
 
 }  // namespace amsys::record

@@ -2,12 +2,14 @@
 // One CSV per topic, its columns expanded from the message field lists of
 // amsys/transport/messages.hpp: a scalar field is "name[unit]", an array "name[i][unit]", a
 // nested message "payload.name[unit]"; then "recv_ns[ns]", the recorder's monotonic receive time.
-// Text fields (Health.last_error) have no numeric form and are left out.
+// A text field (Health.last_error) is one quoted column "name[text]".
 
+#include <algorithm>
 #include <array>
 #include <cstdint>
 #include <mutex>
 #include <string>
+#include <string_view>
 #include <type_traits>
 #include <vector>
 
@@ -26,7 +28,7 @@ struct IsStdArray<std::array<E, N>> : std::true_type {};
 template <class T>
 void add_columns(const std::string& name, const char* unit, std::vector<std::string>& out) {
   if constexpr (std::is_same_v<T, msg::Text64>) {
-    // not a number: not recorded
+    out.push_back(name + "[text]");
   } else if constexpr (msg::Message<T>) {
     const T m{};
     msg::for_each_field(m, [&](const char* field, const auto& v, const char* u) {
@@ -44,7 +46,8 @@ void add_columns(const std::string& name, const char* unit, std::vector<std::str
 template <class T>
 void add_value(util::CsvWriter& w, const T& v) {
   if constexpr (std::is_same_v<T, msg::Text64>) {
-    // not recorded (see add_columns)
+    const auto end = std::find(v.begin(), v.end(), '\0');  // NUL-terminated, or all 64 bytes
+    w.add_text(std::string_view(v.data(), static_cast<std::size_t>(end - v.begin())));
   } else if constexpr (msg::Message<T>) {
     msg::for_each_field(v, [&](const char*, const auto& f, const char*) { add_value(w, f); });
   } else if constexpr (IsStdArray<T>::value) {
