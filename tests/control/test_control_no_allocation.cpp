@@ -2,32 +2,13 @@
 // apart"): estimator, DOb, both MPCs with their QPs, eq. (16), eq. (17), constrained or not.
 #include <gtest/gtest.h>
 
-#include <atomic>
-#include <cstdlib>
-#include <new>
-
 #include "amsys/control/controller.hpp"
 #include "amsys/control/profile.hpp"
 
-// The replacement pair below is malloc/free on both sides; GCC cannot see that through inlining.
-#pragma GCC diagnostic ignored "-Wmismatched-new-delete"
+#include "../util/counting_allocator.hpp"
 
-namespace {
-std::atomic<long> g_allocations{0};
-std::atomic<bool> g_counting{false};
-}  // namespace
-
-void* operator new(std::size_t size) {
-  if (g_counting.load(std::memory_order_relaxed)) g_allocations.fetch_add(1);
-  if (void* p = std::malloc(size == 0 ? 1 : size)) return p;
-  throw std::bad_alloc();
-}
-void operator delete(void* p) noexcept {
-  std::free(p);
-}
-void operator delete(void* p, std::size_t) noexcept {
-  std::free(p);
-}
+using amsys::test::g_allocations;
+using amsys::test::g_counting;
 
 using namespace amsys;
 

@@ -56,7 +56,7 @@ if(TARGET amsys_service_core AND EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/test_core_he
 endif()
 # --- end of the DDS-free service cores ---
 amsys_add_gtest(test_services_realtime LABEL services SERIAL TIMEOUT 120
-  SOURCES test_realtime.cpp LIBS amsys_transport)
+  SOURCES test_realtime.cpp LIBS amsys_transport amsys_sim_signals)
 target_compile_definitions(test_services_realtime PRIVATE ${services_system_defs})
 add_dependencies(test_services_realtime amsys-plant amsys-estimator amsys-planner
   amsys-controller amsys-supervisor amsys-fault)

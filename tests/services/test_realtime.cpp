@@ -7,6 +7,7 @@
 #include <mutex>
 #include <thread>
 
+#include "amsys/sim/metrics.hpp"
 #include "amsys/transport/transport.hpp"
 #include "amsys/util/system.hpp"
 #include "system.hpp"
@@ -80,10 +81,11 @@ struct Watch {
                                           last_cmd = c;
                                           last_cmd_s = now_s();
                                           ++commands;
-                                          const double lo[6] = {0, 0, 0, 0, -0.7, -0.4};
-                                          const double hi[6] = {6, 6, 6, 6, 0.7, 0.4};
+                                          const sim::Vec6 lo = sim::table1_u_min();
+                                          const sim::Vec6 hi = sim::table1_u_max();
                                           for (int j = 0; j < 6; ++j) {
-                                            if (!(c.u[j] >= lo[j] && c.u[j] <= hi[j])) {
+                                            const double v = c.u[static_cast<std::size_t>(j)];
+                                            if (!(v >= lo[j] && v <= hi[j])) {
                                               ++commands_outside_limits;
                                               break;
                                             }

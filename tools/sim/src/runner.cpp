@@ -82,15 +82,11 @@ planning::ArmGeometry arm_geometry(const model::VehicleParams& params) {
 }
 
 Vec6 ScenarioRunner::controller_u_min() {
-  Vec6 v;
-  v << 0.0, 0.0, 0.0, 0.0, -0.7, -0.4;  // Table 1 u_min
-  return v;
+  return table1_u_min();
 }
 
 Vec6 ScenarioRunner::controller_u_max() {
-  Vec6 v;
-  v << 6.0, 6.0, 6.0, 6.0, 0.7, 0.4;  // Table 1 u_max
-  return v;
+  return table1_u_max();
 }
 
 ScenarioRunner::ScenarioRunner(const planning::Scenario& scenario,

@@ -12,6 +12,16 @@
 
 namespace amsys::sim {
 
+// The actuator limits of the paper's Table 1 that metrics.json judges commands against
+// (limit_violation_steps): rotors [0, 6] N, joints ±0.7 and ±0.4 N·m. The one definition the
+// simulator, the recorder and the realtime tests share.
+inline Vec6 table1_u_min() {
+  return (Vec6() << 0.0, 0.0, 0.0, 0.0, -0.7, -0.4).finished();
+}
+inline Vec6 table1_u_max() {
+  return (Vec6() << 6.0, 6.0, 6.0, 6.0, 0.7, 0.4).finished();
+}
+
 // Error statistics over a time window. The end-effector error is ‖FK(true q) − FK(q_r)‖ with
 // q_r = [ζ_r, θ = 0, φ = 0] (CONTROL.md §8); the orientation error is the angle of R_eᵀ R_e,r.
 struct ErrorStats {
