@@ -14,23 +14,28 @@ services:
     host: local
     dds: fastdds
     core: 0
+    args: [--rt-priority, "50"]  # SCHED_FIFO when permitted, else a warning
   - name: estimator
     executable: amsys-estimator
     host: local
     dds: fastdds
     core: 0
+    args: [--rt-priority, "50"]  # SCHED_FIFO when permitted, else a warning
   - name: planner
     executable: amsys-planner
     host: local
     dds: fastdds
     core: 1
+    args: [--rt-priority, "50"]  # SCHED_FIFO when permitted, else a warning
   - name: controller
     executable: amsys-controller
     host: local
     dds: fastdds
     core: 1
+    args: [--rt-priority, "50"]  # SCHED_FIFO when permitted, else a warning
   - name: supervisor
     executable: amsys-supervisor
     host: local
     dds: fastdds
     core: 1
+    args: [--rt-priority, "50"]  # SCHED_FIFO when permitted, else a warning

@@ -4,6 +4,7 @@
 #include <unistd.h>
 
 #include <fstream>
+#include <nlohmann/json.hpp>
 #include <regex>
 #include <thread>
 
@@ -193,6 +194,10 @@ TEST(BadInput, UnknownVendorDomainTopicAndConfigExitTwoWithOneLine) {
            " --config /tmp/amsys_bad_profile.yaml",
        "invalid YAML"},
       {bin("amsys-plant") + " --domain 300", "domain id 300 out of range"},
+      {bin("amsys-plant") + " --cpu 64", "--cpu 64: this machine has cores"},
+      {bin("amsys-controller") + " --rt-priority 100", "--rt-priority"},
+      {bin("amsys-latency") + " wakeup --cpu 64", "--cpu 64: this machine has cores"},
+      {bin("amsys-latency") + " wakeup --period-us 10", "--period-us: 50 to 1000000"},
   };
   for (const auto& c : cases) {
     const auto r = run(c.command);
@@ -200,6 +205,23 @@ TEST(BadInput, UnknownVendorDomainTopicAndConfigExitTwoWithOneLine) {
     EXPECT_NE(r.out.find(c.says), std::string::npos) << c.command << "\n" << r.out;
     EXPECT_EQ(std::count(r.out.begin(), r.out.end(), '\n'), 1) << c.command << "\n" << r.out;
   }
+}
+
+// The machine's timer floor: every wake-up measured, the figures ordered, the JSON written.
+TEST(Wakeup, MeasuresEveryWakeUpAndWritesOrderedPercentiles) {
+  const std::string json = ::testing::TempDir() + "wakeup.json";
+  const auto r =
+      run(bin("amsys-latency") + " wakeup --count 300 --period-us 500 --cpu 0 --json " + json);
+  ASSERT_EQ(r.exit_code, 0) << r.out;
+  EXPECT_NE(r.out.find("wake-ups 300"), std::string::npos) << r.out;
+  std::ifstream in(json);
+  const auto j = nlohmann::json::parse(in);
+  EXPECT_EQ(j.at("wakeups").get<int>(), 300);
+  const auto& l = j.at("late_us");
+  EXPECT_GE(l.at("p50").get<double>(), 0.0);
+  EXPECT_LE(l.at("p50").get<double>(), l.at("p99").get<double>());
+  EXPECT_LE(l.at("p99").get<double>(), l.at("max").get<double>());
+  EXPECT_LE(j.at("later_than_2_periods").get<int>(), j.at("later_than_1_period").get<int>());
 }
 
 }  // namespace

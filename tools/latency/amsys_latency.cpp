@@ -1,5 +1,7 @@
 // amsys-latency ping: round-trip latency between two processes pinned to two cores, each on its
 // own DDS vendor, with the control path's real Measurement and ActuatorCommand as payload.
+// amsys-latency wakeup: how late a periodic thread wakes up on this machine (no DDS), the floor
+// under every missed deadline of the realtime loop.
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -15,6 +17,7 @@
 #include "amsys/transport/transport.hpp"
 #include "amsys/util/cli.hpp"
 #include "amsys/util/errors.hpp"
+#include "amsys/util/logging.hpp"
 #include "amsys/util/signals.hpp"
 #include "amsys/util/system.hpp"
 
@@ -189,10 +192,86 @@ int run_ping(const util::CommonOptions& o, const PingOptions& p, const char* sel
   return rtt_us.empty() ? kExitFailure : kExitOk;
 }
 
+struct WakeupOptions {
+  double period_us = 1000.0;
+  long count = 10000;
+  int cpu = 0;
+  int rt_priority = 0;
+  std::string json_file;
+};
+
+// A thread pinned to one core sleeps to absolute deadlines one period apart (as the plant's
+// realtime loop does) and records how late each wake-up is.
+int run_wakeup(const WakeupOptions& w) {
+  if (!(w.period_us >= 50.0 && w.period_us <= 1e6)) {
+    throw UsageError("--period-us: 50 to 1000000, got " + std::to_string(w.period_us));
+  }
+  if (w.count < 1 || w.count > 10'000'000) throw UsageError("--count: 1 to 10000000");
+  const int cores = static_cast<int>(std::thread::hardware_concurrency());
+  if (w.cpu < 0 || (cores > 0 && w.cpu >= cores)) {
+    throw UsageError("--cpu " + std::to_string(w.cpu) + ": this machine has cores 0.." +
+                     std::to_string(cores - 1));
+  }
+  util::pin_to_cpu(w.cpu);
+  bool fifo = false;
+  if (w.rt_priority > 0) {
+    fifo = util::try_realtime_priority(w.rt_priority);
+    if (!fifo) {
+      spdlog::warn("--rt-priority {}: SCHED_FIFO not permitted here; normal scheduling",
+                   w.rt_priority);
+    }
+  }
+  const auto period = std::chrono::nanoseconds(static_cast<std::int64_t>(w.period_us * 1e3));
+  std::vector<double> late_us;
+  late_us.reserve(static_cast<std::size_t>(w.count));
+  long over_one = 0, over_two = 0;
+  auto next = std::chrono::steady_clock::now();
+  for (long i = 0; i < w.count && !util::shutdown_requested(); ++i) {
+    next += period;
+    std::this_thread::sleep_until(next);
+    const auto late = std::chrono::steady_clock::now() - next;
+    const double us = std::chrono::duration<double, std::micro>(late).count();
+    late_us.push_back(us);
+    over_one += us > w.period_us ? 1 : 0;
+    over_two += us > 2 * w.period_us ? 1 : 0;
+  }
+  std::sort(late_us.begin(), late_us.end());
+  std::printf("amsys-latency wakeup: period %.0f us, core %d, %s\n", w.period_us, w.cpu,
+              fifo ? ("SCHED_FIFO " + std::to_string(w.rt_priority)).c_str() : "normal scheduling");
+  std::printf(
+      "wake-ups %zu  late [us]: p50 %.1f  p90 %.1f  p99 %.1f  p99.9 %.1f  max %.1f  "
+      "later than 1 period: %ld (%.3f %%), later than 2 periods: %ld (%.3f %%)\n",
+      late_us.size(), percentile(late_us, 50), percentile(late_us, 90), percentile(late_us, 99),
+      percentile(late_us, 99.9), late_us.empty() ? NAN : late_us.back(), over_one,
+      late_us.empty() ? 0.0 : 100.0 * static_cast<double>(over_one) / late_us.size(), over_two,
+      late_us.empty() ? 0.0 : 100.0 * static_cast<double>(over_two) / late_us.size());
+  if (!w.json_file.empty()) {
+    nlohmann::json j{{"period_us", w.period_us},
+                     {"cpu", w.cpu},
+                     {"sched_fifo", fifo},
+                     {"rt_priority", fifo ? w.rt_priority : 0},
+                     {"wakeups", late_us.size()},
+                     {"later_than_1_period", over_one},
+                     {"later_than_2_periods", over_two}};
+    j["late_us"] = {{"p50", percentile(late_us, 50)},
+                    {"p90", percentile(late_us, 90)},
+                    {"p99", percentile(late_us, 99)},
+                    {"p99.9", percentile(late_us, 99.9)},
+                    {"max", late_us.empty() ? NAN : late_us.back()}};
+    std::ofstream out(w.json_file);
+    if (!out) throw std::runtime_error("cannot write " + w.json_file);
+    out << j.dump(2) << "\n";
+  }
+  return late_us.empty() ? kExitFailure : kExitOk;
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
-  CLI::App app{"DDS round-trip latency between two pinned processes.", "amsys-latency"};
+  CLI::App app{
+      "DDS round-trip latency between two pinned processes (ping), and the machine's timer "
+      "wake-up lateness (wakeup).",
+      "amsys-latency"};
   app.require_subcommand(1);
   app.fallthrough();
   util::CommonOptions options;
@@ -224,8 +303,25 @@ int main(int argc, char** argv) {
   pong->add_flag("--realtime", pong_rt, "try SCHED_FIFO");
   pong->group("");  // internal: not listed in --help
 
+  WakeupOptions wk;
+  auto* wakeup = app.add_subcommand(
+      "wakeup",
+      "how late a periodic thread pinned to one core wakes up (no DDS): the machine's floor "
+      "under missed deadlines; prints p50/p90/p99/p99.9/max and the wake-ups later than one "
+      "and two periods");
+  wakeup->add_option("--period-us", wk.period_us, "period [us], 50-1000000")->capture_default_str();
+  wakeup->add_option("--count", wk.count, "wake-ups measured")->capture_default_str();
+  wakeup->add_option("--cpu", wk.cpu, "core of the thread")->capture_default_str();
+  wakeup
+      ->add_option("--rt-priority", wk.rt_priority,
+                   "SCHED_FIFO priority 1-99 (refused: a warning, normal scheduling); 0: normal")
+      ->check(CLI::Range(0, 99))
+      ->capture_default_str();
+  wakeup->add_option("--json", wk.json_file, "also write the figures as JSON to FILE");
+
   return util::run_main(app, argc, argv, options, [&]() -> int {
     util::install_shutdown_handlers();
+    if (*wakeup) return run_wakeup(wk);
     make_participant_config("", options.domain, "", "amsys-latency");
     if (*pong) return run_pong(options, pong_cpu, pong_rt);
     return run_ping(options, p, argv[0]);

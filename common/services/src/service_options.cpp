@@ -23,9 +23,9 @@ void add_service_options(CLI::App& app, ServiceOptions& o, bool scenario, bool v
                  "pin the service and its DDS threads to this CPU core (default: unpinned)")
       ->check(CLI::NonNegativeNumber);
   app.add_option("--rt-priority", o.rt_priority,
-                 "run the service and its DDS threads under SCHED_FIFO at this priority, 1-99 "
-                 "(needs root or CAP_SYS_NICE; refused: a warning, normal scheduling); 0: normal "
-                 "scheduling")
+                 "realtime mode: run the service and its DDS threads under SCHED_FIFO at this "
+                 "priority, 1-99 (needs root or CAP_SYS_NICE; refused: a warning, normal "
+                 "scheduling); 0: normal scheduling; not applied in lockstep mode")
       ->check(CLI::Range(0, 99))
       ->capture_default_str();
   if (scenario) app.add_option("--scenario", o.scenario, "scenario file (deploy/scenarios/*.yaml)");
@@ -65,7 +65,11 @@ void apply_scheduling(const ServiceOptions& o) {
     util::pin_to_cpu(o.cpu);
     spdlog::info("pinned to CPU {}", o.cpu);
   }
-  if (o.rt_priority > 0) {
+  if (o.rt_priority > 0 && o.lockstep()) {
+    // A lockstep loop runs flat out on every core; under SCHED_FIFO it would starve the
+    // recorder and the launcher, and its results do not depend on timing anyway.
+    spdlog::info("lockstep mode: --rt-priority {} not applied", o.rt_priority);
+  } else if (o.rt_priority > 0) {
     if (util::try_realtime_priority(o.rt_priority)) {
       spdlog::info("SCHED_FIFO priority {}", o.rt_priority);
     } else {
