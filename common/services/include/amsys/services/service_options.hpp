@@ -24,8 +24,7 @@ struct ServiceOptions {
 };
 
 // --dds, --domain, --dds-interface, --log-level, --mode, --cpu, --rt-priority, and (when asked)
-// --scenario,
-// --vehicle, --config (controller.yaml) with --profile.
+// --scenario, --vehicle, --config (controller.yaml) with --profile.
 void add_service_options(CLI::App& app, ServiceOptions& o, bool scenario, bool vehicle,
                          bool controller);
 
