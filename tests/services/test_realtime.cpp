@@ -153,10 +153,10 @@ TEST(Realtime, LoopHoldsThroughHoverAndAGoalWithoutFailsafe) {
       static_cast<unsigned long long>(w.commands), w.state.missed_deadlines,
       100.0 * w.state.missed_deadlines / periods, w.health[0].missed_deadlines,
       w.health[1].missed_deadlines, w.health[3].missed_deadlines, w.max_tilt, w.min_z, w.max_z);
-  // This VM delays even a SCHED_FIFO thread's 1 ms wake-up by more than 2 ms a few times in
-  // 10 s (docs/architecture.md, "Missed deadlines"): single missed command deadlines happen and
-  // are bridged by the hold of the last valid command (failsafe = 1, counted in
-  // missed_deadlines). The failsafe's safe behaviour (failsafe = 2) must never begin.
+  // This VM wakes threads up milliseconds late now and then (docs/architecture.md, "Missed
+  // deadlines and the hold"): single missed command deadlines happen and are bridged by the
+  // hold of the last valid command (failsafe = 1, counted in missed_deadlines). The failsafe's
+  // safe behaviour (failsafe = 2) must never begin.
   EXPECT_LT(w.max_failsafe, 2) << "the plant left the hold for the safe descent\n"
                                << system.log_tails();
   EXPECT_LT(w.state.missed_deadlines / periods, 0.005);
