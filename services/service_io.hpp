@@ -49,6 +49,11 @@ inline double wall_s() {
   return static_cast<double>(util::monotonic_ns()) * 1e-9;
 }
 
+// A sample's source timestamp (the writer's clock at the write) in seconds.
+inline double source_seconds(const transport::SampleInfo& info) {
+  return static_cast<double>(info.source_ns) * 1e-9;
+}
+
 // Every value finite (no NaN, no Inf): what a service accepts from the wire.
 template <std::size_t N>
 bool all_finite(const std::array<double, N>& a) {

@@ -1,5 +1,5 @@
-# Every service and the recorder on Fast DDS; the plant and the estimator on core 0,
-# the planner, the controller and the supervisor on core 1.
+# Every service and the recorder on Fast DDS; the loop (plant, estimator, controller) on
+# core 1, the planner, the supervisor and the recorder on core 0.
 # Format: deploy/deployments/README.md. Started by deploy/launch.sh --deployment all-fastdds.yaml.
 name: all-fastdds
 domain: 0
@@ -7,24 +7,25 @@ domain: 0
 ends_with: supervisor
 recorder:
   dds: fastdds
+  core: 0
 services:
   - name: plant
     executable: amsys-plant
     host: local
     dds: fastdds
-    core: 0
+    core: 1
     args: [--rt-priority, "50"]  # SCHED_FIFO when permitted, else a warning
   - name: estimator
     executable: amsys-estimator
     host: local
     dds: fastdds
-    core: 0
+    core: 1
     args: [--rt-priority, "50"]  # SCHED_FIFO when permitted, else a warning
   - name: planner
     executable: amsys-planner
     host: local
     dds: fastdds
-    core: 1
+    core: 0
     args: [--rt-priority, "50"]  # SCHED_FIFO when permitted, else a warning
   - name: controller
     executable: amsys-controller
@@ -36,5 +37,5 @@ services:
     executable: amsys-supervisor
     host: local
     dds: fastdds
-    core: 1
+    core: 0
     args: [--rt-priority, "50"]  # SCHED_FIFO when permitted, else a warning

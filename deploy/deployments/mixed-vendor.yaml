@@ -1,6 +1,7 @@
-# Mixed vendors: the plant and the estimator on Cyclone DDS (core 0), the planner, the
-# controller and the supervisor on Fast DDS (core 1), the recorder on Fast DDS. The
-# state estimate and the actuator command cross vendors every control period.
+# Mixed vendors: the plant and the estimator on Cyclone DDS, the planner, the controller and
+# the supervisor on Fast DDS, the recorder on Fast DDS. The state estimate and the actuator
+# command cross vendors every control period. The loop (plant, estimator, controller) on
+# core 1, the planner, the supervisor and the recorder on core 0.
 # Format: deploy/deployments/README.md. Started by deploy/launch.sh --deployment mixed-vendor.yaml.
 name: mixed-vendor
 domain: 0
@@ -8,24 +9,25 @@ domain: 0
 ends_with: supervisor
 recorder:
   dds: fastdds
+  core: 0
 services:
   - name: plant
     executable: amsys-plant
     host: local
     dds: cyclonedds
-    core: 0
+    core: 1
     args: [--rt-priority, "50"]  # SCHED_FIFO when permitted, else a warning
   - name: estimator
     executable: amsys-estimator
     host: local
     dds: cyclonedds
-    core: 0
+    core: 1
     args: [--rt-priority, "50"]  # SCHED_FIFO when permitted, else a warning
   - name: planner
     executable: amsys-planner
     host: local
     dds: fastdds
-    core: 1
+    core: 0
     args: [--rt-priority, "50"]  # SCHED_FIFO when permitted, else a warning
   - name: controller
     executable: amsys-controller
@@ -37,5 +39,5 @@ services:
     executable: amsys-supervisor
     host: local
     dds: fastdds
-    core: 1
+    core: 0
     args: [--rt-priority, "50"]  # SCHED_FIFO when permitted, else a warning

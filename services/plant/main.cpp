@@ -112,7 +112,10 @@ int main(int argc, char** argv) {
              [&](const msg::ActuatorCommand& c) {
                std::lock_guard lock(m);
                if (lockstep && c.measurement_seq != node.last().seq) return;  // stale answer
-               const double now = lockstep ? node.plant().time() : wall_s();
+               // The plant owns time (DESIGN.md): a command is as old as the measurement it
+               // answers, in plant time. A stall of this process then does not pass for a
+               // late controller: while the plant stands still, no measurement goes unanswered.
+               const double now = lockstep ? node.plant().time() : plant_seconds(c.stamp_ns);
                if (!node.on_command(to_vector<6>(c.u), now)) {
                  spdlog::warn(
                      "refused command answering measurement {}: NaN, Inf or outside "
@@ -222,12 +225,14 @@ int main(int argc, char** argv) {
         std::this_thread::sleep_until(next);
         next += period;
         const auto now = std::chrono::steady_clock::now();
-        if (now - next > 10 * period) {
+        if (now > next) {
+          // Woken more than a period late (a preemption): no catch-up burst, which would hand
+          // the loop several measurements at once; plant time falls behind the wall clock.
           ++overruns;
-          next = now;  // a long preemption: do not try to catch up in a burst
+          next = now;
         }
         std::unique_lock lock(m);
-        const model::PlantSample& y = node.step(wall_s(), true);
+        const model::PlantSample& y = node.step(node.plant().time(), true);
         publish(y);
         if (node.failsafe_mode() != last_mode) {
           const FailsafeMode mode = node.failsafe_mode();

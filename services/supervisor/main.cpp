@@ -95,7 +95,9 @@ int main(int argc, char** argv) {
     auto participant = make_participant(o, "amsys-supervisor", period);
 
     std::mutex m;
-    HealthTracker health;
+    HealthOptions health_options;
+    health_options.deadline_s = transport::kControlDeadlinePeriods * period;
+    HealthTracker health(health_options);
     FaultDiagnoser diagnoser(vehicle);
     std::int64_t plant_ns = 0;
     model::Vec8 q_hat = model::Vec8::Zero();
@@ -105,10 +107,14 @@ int main(int argc, char** argv) {
     double payload_kg = 0.0;
     bool have_estimate = false, have_command = false;
 
+    // The streams stop by design once the plant has reached the scenario's end: silence from
+    // then on is not a missed deadline.
+    const double end_s = scenario ? scenario->duration_s - 1.5 * period : 0.0;
     auto watch = [&](ServiceKind s) {
       return transport::ReaderEvents{.on_deadline_missed =
                                          [&, s](std::uint64_t) {
                                            std::lock_guard lock(m);
+                                           if (scenario && seconds(plant_ns) >= end_s) return;
                                            health.on_deadline_missed(s, wall_s());
                                          },
                                      .on_liveliness_changed =
@@ -119,38 +125,34 @@ int main(int argc, char** argv) {
                                      .on_matched = {}};
     };
     auto meas = participant->reader<msg::Measurement>(
-        transport::TopicId::measurement, {.on_data =
-                                              [&](const msg::Measurement& x) {
-                                                std::lock_guard lock(m);
-                                                health.on_sample(ServiceKind::plant, wall_s());
-                                                plant_ns = std::max(plant_ns, x.stamp_ns);
-                                              },
-                                          .events = watch(ServiceKind::plant)});
-    auto est = participant->reader<msg::StateEstimate>(transport::TopicId::state_estimate,
-                                                       {.on_data =
-                                                            [&](const msg::StateEstimate& x) {
-                                                              std::lock_guard lock(m);
-                                                              health.on_sample(
-                                                                  ServiceKind::estimator, wall_s());
-                                                              if (!all_finite(x.q)) return;
-                                                              q_hat = to_vector<8>(x.q);
-                                                              have_estimate = true;
-                                                            },
-                                                        .events = watch(ServiceKind::estimator)});
+        transport::TopicId::measurement,
+        {.events = watch(ServiceKind::plant),
+         .on_data_info = [&](const msg::Measurement& x, const transport::SampleInfo& i) {
+           std::lock_guard lock(m);
+           health.on_sample(ServiceKind::plant, wall_s(), source_seconds(i));
+           plant_ns = std::max(plant_ns, x.stamp_ns);
+         }});
+    auto est = participant->reader<msg::StateEstimate>(
+        transport::TopicId::state_estimate,
+        {.events = watch(ServiceKind::estimator),
+         .on_data_info = [&](const msg::StateEstimate& x, const transport::SampleInfo& i) {
+           std::lock_guard lock(m);
+           health.on_sample(ServiceKind::estimator, wall_s(), source_seconds(i));
+           if (!all_finite(x.q)) return;
+           q_hat = to_vector<8>(x.q);
+           have_estimate = true;
+         }});
     auto cmd = participant->reader<msg::ActuatorCommand>(
-        transport::TopicId::actuator_command, {.on_data =
-                                                   [&](const msg::ActuatorCommand& x) {
-                                                     std::lock_guard lock(m);
-                                                     health.on_sample(ServiceKind::controller,
-                                                                      wall_s());
-                                                     // What the plant refuses does not act on
-                                                     // the vehicle: not a diagnosis input.
-                                                     if (!command_valid(vehicle, to_vector<6>(x.u)))
-                                                       return;
-                                                     u = to_vector<6>(x.u);
-                                                     have_command = true;
-                                                   },
-                                               .events = watch(ServiceKind::controller)});
+        transport::TopicId::actuator_command,
+        {.events = watch(ServiceKind::controller),
+         .on_data_info = [&](const msg::ActuatorCommand& x, const transport::SampleInfo& i) {
+           std::lock_guard lock(m);
+           health.on_sample(ServiceKind::controller, wall_s(), source_seconds(i));
+           // What the plant refuses does not act on the vehicle: not a diagnosis input.
+           if (!command_valid(vehicle, to_vector<6>(x.u))) return;
+           u = to_vector<6>(x.u);
+           have_command = true;
+         }});
     auto traj = participant->reader<msg::TrajectorySegment>(
         transport::TopicId::trajectory, {.on_data =
                                              [&](const msg::TrajectorySegment&) {
@@ -184,7 +186,6 @@ int main(int argc, char** argv) {
                    scenario->goals.size(), scenario->events.size());
     }
 
-    const double end_s = scenario ? scenario->duration_s - 1.5 * period : 0.0;
     const double started = wall_s();
     std::uint64_t seq = 0;
     std::array<HealthLevel, kServiceCount> last_level{};
@@ -248,6 +249,18 @@ int main(int argc, char** argv) {
         exit_code = kExitFailure;
         break;
       }
+    }
+    {
+      std::lock_guard lock(m);
+      spdlog::info(
+          "stopped: missed deadlines plant {} estimator {} controller {}; deadline events taken "
+          "back as this process's own delay (the writer was on time): {} {} {}",
+          health.evaluate(ServiceKind::plant, wall_s()).missed_deadlines,
+          health.evaluate(ServiceKind::estimator, wall_s()).missed_deadlines,
+          health.evaluate(ServiceKind::controller, wall_s()).missed_deadlines,
+          health.withdrawn_misses(ServiceKind::plant),
+          health.withdrawn_misses(ServiceKind::estimator),
+          health.withdrawn_misses(ServiceKind::controller));
     }
     std::this_thread::sleep_for(200ms);
     return exit_code;

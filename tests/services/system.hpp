@@ -39,16 +39,28 @@ class System {
       args.push_back(scenario_);
     }
     if (mode_ == "realtime") {
-      // As the shipped deployments run them: the loop's services under SCHED_FIFO, so that the
-      // test's own observer and the other processes of the machine do not preempt them.
+      // As the shipped deployments run them: under SCHED_FIFO, so that the test's own observer
+      // and the other processes of the machine do not preempt them, and the loop (plant,
+      // estimator, controller: one chain, one after the other) on core 1, the planner and the
+      // supervisor on core 0, which on this kind of VM wakes threads late more often
+      // (docs/benchmarks.md, "Wake-up floor per core").
       args.push_back("--rt-priority");
       args.push_back(kRtPriority);
+      args.push_back("--cpu");
+      args.push_back(name == "supervisor" || name == "planner" ? "0" : "1");
     }
     const std::string log = log_dir_ + "/" + name + (restarts_++ > 4 ? "-restart" : "") + ".log";
     logs_[index(name)] = log;
     children_[index(name)] = std::make_unique<Child>(args, log);
   }
   Child& child(const std::string& name) { return *children_[index(name)]; }
+  // Whether a service's log has a line containing TEXT.
+  bool log_has(const std::string& name, const std::string& text) const {
+    std::ifstream in(logs_[index(name)]);
+    for (std::string line; std::getline(in, line);)
+      if (line.find(text) != std::string::npos) return true;
+    return false;
+  }
   // The last lines of every service's log, for a failure message.
   std::string log_tails(int lines = 8) const {
     std::string all;
@@ -65,7 +77,12 @@ class System {
     }
     return all;
   }
+  // The plant first, so that it does not see the loop stop behind it (and hold) on the way out.
   void stop_all() {
+    if (children_[0]) {
+      children_[0]->signal(SIGTERM);
+      children_[0]->wait();
+    }
     for (auto& c : children_)
       if (c) c->signal(SIGTERM);
     for (auto& c : children_)

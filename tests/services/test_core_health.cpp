@@ -150,3 +150,48 @@ TEST(HealthTracker, AStormOfMissesStaysDegradedAndCounted) {
   EXPECT_EQ(d.level, HealthLevel::degraded);
   EXPECT_EQ(d.missed_deadlines, 1000u);
 }
+
+// The supervisor itself stalled: the deadline fired, but the samples it then takes show that
+// the writer wrote on time. Those events are taken back; a real gap of the writer stays counted.
+TEST(HealthTracker, MissesTheWriterDidNotCauseAreTakenBackByTheSourceTimestamps) {
+  HealthOptions o = options();
+  o.deadline_s = 3e-3;
+  HealthTracker h(o);
+  double t = 10.0, src = 1000.0;
+  h.on_sample(ServiceKind::estimator, t, src);
+  // 10 ms in which this process took nothing: three deadline events.
+  for (int k = 1; k <= 3; ++k) h.on_deadline_missed(ServiceKind::estimator, t + 3e-3 * k);
+  EXPECT_EQ(h.evaluate(ServiceKind::estimator, t + 0.01).missed_deadlines, 3u);
+  // Then the queued samples arrive, written 1 ms apart by the estimator.
+  for (int k = 1; k <= 10; ++k) h.on_sample(ServiceKind::estimator, t + 0.0101, src + 1e-3 * k);
+  t += 0.0101;
+  src += 0.01;
+  EXPECT_EQ(h.evaluate(ServiceKind::estimator, t).missed_deadlines, 0u);
+  EXPECT_EQ(h.withdrawn_misses(ServiceKind::estimator), 3u);
+  // Five events and then a sample the writer wrote 16 ms after its previous one: they stand,
+  // and the service is degraded.
+  for (int k = 1; k <= 5; ++k) h.on_deadline_missed(ServiceKind::estimator, t + 3e-3 * k);
+  h.on_sample(ServiceKind::estimator, t + 0.016, src + 0.016);
+  const ServiceHealth& d = h.evaluate(ServiceKind::estimator, t + 0.016);
+  EXPECT_EQ(d.missed_deadlines, 5u);
+  EXPECT_EQ(d.level, HealthLevel::degraded);
+  EXPECT_EQ(h.withdrawn_misses(ServiceKind::estimator), 3u);
+}
+
+// Withdrawn events leave the degraded window as well: five stalls of this process, each
+// taken back, never make the writer look degraded.
+TEST(HealthTracker, WithdrawnMissesDoNotDegrade) {
+  HealthTracker h(options());
+  double t = 1.0, src = 500.0;
+  h.on_sample(ServiceKind::plant, t, src);
+  for (int k = 0; k < 6; ++k) {
+    t += 0.01;
+    h.on_deadline_missed(ServiceKind::plant, t);
+    src += 1e-3;
+    h.on_sample(ServiceKind::plant, t, src);
+  }
+  const ServiceHealth& d = h.evaluate(ServiceKind::plant, t);
+  EXPECT_EQ(d.level, HealthLevel::ok) << d.last_error;
+  EXPECT_EQ(d.missed_deadlines, 0u);
+  EXPECT_EQ(h.withdrawn_misses(ServiceKind::plant), 6u);
+}

@@ -79,7 +79,7 @@ TEST_P(LockstepPaperScenario, TruthIsBitIdenticalToAmsysSim) {
 
   // Every truth sample of the distributed run, by seq.
   std::vector<std::array<double, 8>> got(80000);
-  std::vector<char> have(80000, 0);
+  std::vector<std::atomic<char>> have(80000);  // written by the reader's thread
   std::atomic<std::uint64_t> received{0};
   auto obs = observer(domain, LoopMode::lockstep);
   auto truth = obs->reader<msg::Truth>(TopicId::truth, {.on_data = [&](const msg::Truth& t) {
@@ -91,8 +91,14 @@ TEST_P(LockstepPaperScenario, TruthIsBitIdenticalToAmsysSim) {
   test::System system(domain, "lockstep", scenario, dep.vendors, dir);
   const int supervisor_exit = system.child("supervisor").wait();  // ends with the scenario
   const std::int64_t t_end = util::monotonic_ns();
-  while (system.child("plant").pid() > 0 && util::monotonic_ns() - t_end < 3'000'000'000LL &&
-         received.load() < 70000) {
+  // The observer may still be taking the last samples: wait (3 s at most) until every row of
+  // amsys-sim's truth is in.
+  const auto all_in = [&] {
+    for (const auto& row : expected)
+      if (!have[row.first]) return false;
+    return true;
+  };
+  while (util::monotonic_ns() - t_end < 3'000'000'000LL && !all_in()) {
     std::this_thread::sleep_for(50ms);
   }
   system.stop_all();

@@ -43,8 +43,9 @@ struct Watch {
   msg::PlantFaultState state{};
   bool have_state = false;
   std::uint8_t max_failsafe = 0;
-  bool armed = false;           // failsafe timing recorded only after arm()
-  double failsafe_seen_s = -1;  // wall time the first failsafe state arrived
+  std::uint8_t max_failsafe_since_mark = 0;  // worst failsafe state since mark()
+  bool armed = false;                        // failsafe timing recorded only after arm()
+  double failsafe_seen_s = -1;               // wall time the first failsafe state arrived
   std::int64_t failsafe_stamp_ns = -1;
   msg::ActuatorCommand last_cmd{};
   double last_cmd_s = -1;
@@ -64,17 +65,18 @@ struct Watch {
   std::unique_ptr<Reader<msg::Truth>> r5;
 
   explicit Watch(Participant& p) {
-    r1 = p.reader<msg::PlantFaultState>(TopicId::plant_fault_state,
-                                        {.on_data = [this](const msg::PlantFaultState& s) {
-                                          std::lock_guard lock(m);
-                                          state = s;
-                                          have_state = true;
-                                          max_failsafe = std::max(max_failsafe, s.failsafe);
-                                          if (armed && s.failsafe != 0 && failsafe_seen_s < 0) {
-                                            failsafe_seen_s = now_s();
-                                            failsafe_stamp_ns = s.stamp_ns;
-                                          }
-                                        }});
+    r1 = p.reader<msg::PlantFaultState>(
+        TopicId::plant_fault_state, {.on_data = [this](const msg::PlantFaultState& s) {
+          std::lock_guard lock(m);
+          state = s;
+          have_state = true;
+          max_failsafe = std::max(max_failsafe, s.failsafe);
+          max_failsafe_since_mark = std::max(max_failsafe_since_mark, s.failsafe);
+          if (armed && s.failsafe != 0 && failsafe_seen_s < 0) {
+            failsafe_seen_s = now_s();
+            failsafe_stamp_ns = s.stamp_ns;
+          }
+        }});
     r2 = p.reader<msg::ActuatorCommand>(TopicId::actuator_command,
                                         {.on_data = [this](const msg::ActuatorCommand& c) {
                                           std::lock_guard lock(m);
@@ -120,6 +122,11 @@ struct Watch {
     failsafe_stamp_ns = -1;
     controller_lost_s = -1;
   }
+  // Start a new worst-failsafe record (max_failsafe_since_mark) from now on.
+  void mark() {
+    std::lock_guard lock(m);
+    max_failsafe_since_mark = state.failsafe;
+  }
   template <class F>
   bool wait_for(F&& done, double timeout_s) {
     const double end = now_s() + timeout_s;
@@ -145,6 +152,10 @@ TEST(Realtime, LoopHoldsThroughHoverAndAGoalWithoutFailsafe) {
   system.stop_all();
   std::lock_guard lock(w.m);
   ASSERT_TRUE(w.have_state);
+  std::printf("scheduling of the loop's services: %s\n",
+              system.log_has("plant", "SCHED_FIFO priority")
+                  ? "SCHED_FIFO"
+                  : "normal (SCHED_FIFO not permitted on this machine)");
   const double periods = 15000.0;
   std::printf(
       "commands %llu, plant missed command deadlines %u (%.3f %% of periods), supervisor "
@@ -198,11 +209,15 @@ TEST(Realtime, KilledControllerPutsThePlantInFailsafeAndARestartedOneResumes) {
   const std::uint64_t before = w.commands;
   ASSERT_TRUE(w.wait_for([&] { return w.commands > before + 1000 && w.state.failsafe == 0; }, 10))
       << "the restarted controller did not take over";
+  // From here on the loop runs as before the kill: a single late command may still be bridged
+  // by the hold (failsafe 1, see the test above), but the safe descent must not come back.
+  w.mark();
   std::this_thread::sleep_for(1s);
   system.stop_all();
   std::lock_guard lock(w.m);
   EXPECT_EQ(w.commands_outside_limits, 0u) << "a command left the actuator limits";
-  EXPECT_EQ(w.state.failsafe, 0);
+  EXPECT_LT(w.max_failsafe_since_mark, 2) << "the safe descent began again after the restart\n"
+                                          << system.log_tails();
   EXPECT_LT(w.max_tilt, 0.3);
 }
 
@@ -213,6 +228,7 @@ TEST(Realtime, BadCommandsAreRefusedAndALiveRotorFaultIsDiagnosed) {
   test::System system(domain, "realtime", test::scenario_path(kScenario), {},
                       fresh_dir("rt_fault"));
   ASSERT_TRUE(w.wait_for([&] { return w.commands > 2000; }, 20)) << "loop did not start";
+  w.mark();
   // A NaN command and an out-of-limit one: refused and counted, the loop goes on.
   auto bad = obs->writer<msg::ActuatorCommand>(TopicId::actuator_command);
   ASSERT_TRUE(bad->wait_for_match(5s));
@@ -247,10 +263,11 @@ TEST(Realtime, BadCommandsAreRefusedAndALiveRotorFaultIsDiagnosed) {
   EXPECT_TRUE(named) << "the supervisor did not name rotor 2 within 2 s";
   EXPECT_NEAR(w.diagnosis.estimated_loss[1], 0.3, 0.1);
   EXPECT_FALSE(w.diagnosis.faulty[0] || w.diagnosis.faulty[2] || w.diagnosis.faulty[3]);
-  // The refused commands changed nothing: the loop runs on, out of failsafe. (A preemption
-  // stall of the machine can still trip the deadline for a moment; that is reported, not hidden.)
-  std::printf("worst failsafe state seen during the run: %d\n", w.max_failsafe);
-  EXPECT_EQ(w.state.failsafe, 0);
+  // The refused commands changed nothing: the loop runs on and the safe descent never begins.
+  // (A preemption stall of the machine can still trip the deadline for a moment and start the
+  // hold, failsafe 1; that is reported, not hidden.)
+  std::printf("worst failsafe state seen during the run: %d\n", w.max_failsafe_since_mark);
+  EXPECT_LT(w.max_failsafe_since_mark, 2) << system.log_tails();
 }
 
 }  // namespace

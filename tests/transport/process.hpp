@@ -57,17 +57,24 @@ class Child {
   Child(const Child&) = delete;
   Child& operator=(const Child&) = delete;
   pid_t pid() const { return pid_; }
-  void signal(int sig) { ::kill(pid_, sig); }
+  // Once waited for, the pid may belong to another process: no signal goes to it then.
+  void signal(int sig) {
+    if (pid_ > 0 && !done_) ::kill(pid_, sig);
+  }
+  // The exit code (-1 if killed by a signal); waiting again returns the same.
   int wait() {
+    if (done_ || pid_ <= 0) return exit_code_;
     int status = 0;
     waitpid(pid_, &status, 0);
     done_ = true;
-    return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+    exit_code_ = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+    return exit_code_;
   }
 
  private:
   pid_t pid_ = -1;
   bool done_ = false;
+  int exit_code_ = -1;
 };
 
 }  // namespace amsys::test

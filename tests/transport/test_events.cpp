@@ -219,3 +219,55 @@ TEST_P(DurableHistory, LateJoiningReaderGetsEveryKeptSampleInOrder) {
 INSTANTIATE_TEST_SUITE_P(AllDirections, DurableHistory, ::testing::Range(0, 4), direction_name);
 
 }  // namespace
+
+namespace {
+
+// The source timestamp a reader gets with each sample is the writer's clock at the write: the
+// supervisor tells its own delays from the writer's by it (services::HealthTracker).
+class SourceTimestamp : public ::testing::TestWithParam<int> {};
+
+std::int64_t realtime_ns() {
+  timespec ts{};
+  clock_gettime(CLOCK_REALTIME, &ts);
+  return static_cast<std::int64_t>(ts.tv_sec) * 1000000000LL + ts.tv_nsec;
+}
+
+TEST_P(SourceTimestamp, IsTheWritersClockAtTheWrite) {
+  const Direction dir = kDirections[GetParam()];
+  const int domain = 164 + GetParam();
+  auto pw = participant_on(dir.writer, domain);
+  auto pr = participant_on(dir.reader, domain);
+  std::mutex m;
+  std::vector<std::pair<std::uint64_t, std::int64_t>> got;  // seq, source_ns
+  std::vector<std::int64_t> written(200, 0);
+  auto reader = pr->reader<msg::Measurement>(
+      TopicId::measurement,
+      {.events = {}, .on_data_info = [&](const msg::Measurement& x, const SampleInfo& info) {
+         std::lock_guard lock(m);
+         got.emplace_back(x.seq, info.source_ns);
+       }});
+  auto writer = pw->writer<msg::Measurement>(TopicId::measurement);
+  ASSERT_TRUE(writer->wait_for_match(10s));
+  ASSERT_TRUE(reader->wait_for_match(10s));
+  std::this_thread::sleep_for(200ms);  // best effort: let discovery settle both ways
+  for (std::uint64_t k = 0; k < written.size(); ++k) {
+    msg::Measurement x{};
+    x.seq = k;
+    written[k] = realtime_ns();
+    writer->write(x);
+    std::this_thread::sleep_for(k % 20 == 19 ? 30ms : 2ms);  // now and then a longer gap
+  }
+  std::this_thread::sleep_for(200ms);
+  std::lock_guard lock(m);
+  ASSERT_GT(got.size(), written.size() / 2) << "too few samples arrived";
+  for (const auto& [seq, source_ns] : got) {
+    ASSERT_LT(seq, written.size());
+    // Stamped between the clock read just before write() and 5 ms after it.
+    EXPECT_GE(source_ns, written[seq]) << "seq " << seq;
+    EXPECT_LT(source_ns - written[seq], 5'000'000) << "seq " << seq;
+  }
+}
+
+INSTANTIATE_TEST_SUITE_P(AllDirections, SourceTimestamp, ::testing::Range(0, 4), direction_name);
+
+}  // namespace

@@ -1,5 +1,7 @@
 #include "amsys/services/health.hpp"
 
+#include <algorithm>
+
 namespace amsys::services {
 
 const char* service_name(ServiceKind s) {
@@ -27,10 +29,29 @@ void HealthTracker::on_sample(ServiceKind s, double now_s) {
   e.last_sample_s = now_s;
 }
 
+void HealthTracker::on_sample(ServiceKind s, double now_s, double source_s) {
+  Entry& e = entries_[static_cast<int>(s)];
+  if (e.pending > 0 && e.last_source_s >= 0.0 &&
+      source_s - e.last_source_s <= options_.deadline_s) {
+    // The writer kept its deadline: the events came from this process's own delay in taking
+    // the samples. Take them back, from the count and from the degraded window.
+    const std::uint32_t n = std::min<std::uint32_t>(e.pending, e.health.missed_deadlines);
+    e.health.missed_deadlines -= n;
+    e.withdrawn += n;
+    for (std::uint32_t i = 0; i < std::min<std::size_t>(n, e.miss_times.size()); ++i) {
+      e.miss_times[--e.miss_next % e.miss_times.size()] = 0.0;
+    }
+  }
+  e.pending = 0;
+  e.last_source_s = source_s;
+  on_sample(s, now_s);
+}
+
 void HealthTracker::on_deadline_missed(ServiceKind s, double now_s) {
   Entry& e = entries_[static_cast<int>(s)];
   if (!e.seen) return;  // silence before the first sample is "not seen yet", not a miss
   ++e.health.missed_deadlines;
+  ++e.pending;
   e.miss_times[e.miss_next++ % e.miss_times.size()] = now_s;
 }
 

@@ -103,8 +103,8 @@ bool PlantNode::on_command(const model::Vec6& u, double now_s) {
     return false;
   }
   last_valid_ = u;
+  last_command_s_ = have_command_ ? std::max(last_command_s_, now_s) : now_s;  // reordered: keep
   have_command_ = true;
-  last_command_s_ = now_s;
   return true;
 }
 
@@ -180,8 +180,10 @@ const model::PlantSample& PlantNode::step(double now_s, bool use_failsafe) {
   apply_due_events();
   const FailsafeMode before = mode_;
   if (use_failsafe && have_command_) {
-    const double age = now_s - last_command_s_;
-    if (age > options_.command_deadline_s) {
+    // In plant time the age is a whole number of periods: compare at 1 ns below, so that the
+    // rounding of nanoseconds to seconds does not decide whether the deadline has come.
+    const double age = now_s - last_command_s_ + 1e-9;
+    if (age >= options_.command_deadline_s) {
       if (mode_ == FailsafeMode::normal) {
         ++missed_;
         mode_ = FailsafeMode::holding;
@@ -190,7 +192,7 @@ const model::PlantSample& PlantNode::step(double now_s, bool use_failsafe) {
         hold_u_ = applied_;
         resume_started_s_ = -1.0;
       }
-      if (mode_ == FailsafeMode::holding && age > options_.command_deadline_s + options_.grace_s) {
+      if (mode_ == FailsafeMode::holding && age >= options_.command_deadline_s + options_.grace_s) {
         mode_ = FailsafeMode::safe_descent;
         failsafe_state_ = failsafe_start(params_, options_, plant_.last().q_true, u_filtered_);
         ++failsafe_entries_;

@@ -72,6 +72,16 @@ void apply_scheduling(const ServiceOptions& o) {
   } else if (o.rt_priority > 0) {
     if (util::try_realtime_priority(o.rt_priority)) {
       spdlog::info("SCHED_FIFO priority {}", o.rt_priority);
+      // A realtime loop must not wait for its own code to be read back from disk: the kernel
+      // reclaims file pages that look idle (here DAMON's pageout scheme does it to pages idle
+      // for a minute), and the first touch afterwards stalls for tens of milliseconds.
+      std::string why;
+      if (util::try_lock_memory(why)) {
+        spdlog::info("memory locked (mlockall)");
+      } else {
+        spdlog::warn("--rt-priority {}: cannot lock memory ({}); pages may be reclaimed",
+                     o.rt_priority, why);
+      }
     } else {
       spdlog::warn(
           "--rt-priority {}: SCHED_FIFO not permitted here (needs root or "

@@ -251,7 +251,7 @@ class CycloneWriter final : public WriterImpl {
 class CycloneReader final : public ReaderImpl {
  public:
   CycloneReader(std::shared_ptr<CycloneParticipant> participant, const TopicSpec& spec,
-                const Qos& qos, std::function<void(const void*)> on_data, ReaderEvents events)
+                const Qos& qos, SampleCallback on_data, ReaderEvents events)
       : participant_(std::move(participant)),
         type_(type_of(spec.kind)),
         on_data_(std::move(on_data)),
@@ -287,7 +287,7 @@ class CycloneReader final : public ReaderImpl {
     while (dds_take(reader, samples, &info, 1, 1) > 0) {
       if (!info.valid_data || !self->on_data_) continue;
       self->type_.from_vendor(self->vendor_sample_.data(), self->project_sample_.data());
-      self->on_data_(self->project_sample_.data());
+      self->on_data_(self->project_sample_.data(), SampleInfo{info.source_timestamp});
     }
   }
   static void on_matched(dds_entity_t, const dds_subscription_matched_status_t status, void* arg) {
@@ -311,7 +311,7 @@ class CycloneReader final : public ReaderImpl {
 
   std::shared_ptr<CycloneParticipant> participant_;
   const CycloneType& type_;
-  std::function<void(const void*)> on_data_;
+  SampleCallback on_data_;
   ReaderEvents events_;
   std::vector<std::byte> vendor_sample_;   // allocated once; dds_take fills it in place
   std::vector<std::byte> project_sample_;  // holds a trivially copyable msg:: struct
@@ -330,8 +330,7 @@ class CycloneBackend final : public Backend {
     return std::make_unique<CycloneWriter>(participant_, topic, qos, std::move(events));
   }
   std::unique_ptr<ReaderImpl> create_reader(const TopicSpec& topic, const Qos& qos,
-                                            std::function<void(const void*)> on_data,
-                                            ReaderEvents events) override {
+                                            SampleCallback on_data, ReaderEvents events) override {
     return std::make_unique<CycloneReader>(participant_, topic, qos, std::move(on_data),
                                            std::move(events));
   }

@@ -311,7 +311,7 @@ Qos reader_qos(Qos qos) {
 class FastReader final : public ReaderImpl, public fdds::DataReaderListener {
  public:
   FastReader(std::shared_ptr<FastParticipant> participant, const TopicSpec& spec, const Qos& qos,
-             std::function<void(const void*)> on_data, ReaderEvents events)
+             SampleCallback on_data, ReaderEvents events)
       : participant_(std::move(participant)),
         type_(type_of(spec.kind)),
         on_data_(std::move(on_data)),
@@ -344,7 +344,7 @@ class FastReader final : public ReaderImpl, public fdds::DataReaderListener {
     while (reader->take_next_sample(vendor_sample_, &info) == ReturnCode::RETCODE_OK) {
       if (!info.valid_data || !on_data_) continue;
       type_.from_vendor(vendor_sample_, project_sample_.data());
-      on_data_(project_sample_.data());
+      on_data_(project_sample_.data(), SampleInfo{info.source_timestamp.to_ns()});
     }
   }
   void on_subscription_matched(fdds::DataReader*,
@@ -366,7 +366,7 @@ class FastReader final : public ReaderImpl, public fdds::DataReaderListener {
  private:
   std::shared_ptr<FastParticipant> participant_;
   const FastType& type_;
-  std::function<void(const void*)> on_data_;
+  SampleCallback on_data_;
   ReaderEvents events_;
   fdds::TypeSupport type_support_;
   void* vendor_sample_ = nullptr;
@@ -386,8 +386,7 @@ class FastBackend final : public Backend {
     return std::make_unique<FastWriter>(participant_, topic, qos, std::move(events));
   }
   std::unique_ptr<ReaderImpl> create_reader(const TopicSpec& topic, const Qos& qos,
-                                            std::function<void(const void*)> on_data,
-                                            ReaderEvents events) override {
+                                            SampleCallback on_data, ReaderEvents events) override {
     return std::make_unique<FastReader>(participant_, topic, qos, std::move(on_data),
                                         std::move(events));
   }

@@ -2,6 +2,7 @@
 
 #include <pthread.h>
 #include <sched.h>
+#include <sys/mman.h>
 
 #include <cerrno>
 #include <cstdlib>
@@ -38,6 +39,12 @@ bool try_realtime_priority(int priority) {
   sched_param param{};
   param.sched_priority = priority;
   return pthread_setschedparam(pthread_self(), SCHED_FIFO, &param) == 0;
+}
+
+bool try_lock_memory(std::string& why) {
+  if (mlockall(MCL_CURRENT | MCL_FUTURE) == 0) return true;
+  why = std::strerror(errno);
+  return false;
 }
 
 std::string env_or(const char* name, const std::string& fallback) {

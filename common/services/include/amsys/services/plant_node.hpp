@@ -87,8 +87,9 @@ class PlantNode {
   PlantNode(const model::VehicleParams& params, const model::PlantOptions& plant,
             const FailsafeOptions& failsafe);
 
-  // A command from the controller, received at wall time `now_s` (realtime) or plant time
-  // (lockstep). Refused and counted if invalid: the last valid command stands. Returns accepted.
+  // A command from the controller, as of `now_s` on the clock step() is given (the plant
+  // service passes plant time: in realtime the stamp of the measurement the command answers).
+  // Refused and counted if invalid: the last valid command stands. Returns accepted.
   bool on_command(const model::Vec6& u, double now_s);
   // Fault and payload commands; refused (counted, returns false) if their values are unusable.
   bool on_fault(const ScheduledFault& f);

@@ -67,10 +67,19 @@ struct WriterEvents {
   std::function<void(int matched_readers)> on_matched;
 };
 
+// What the middleware tells of a sample besides its data.
+struct SampleInfo {
+  // The writer's clock (CLOCK_REALTIME, ns since the epoch) when it wrote the sample. The gap
+  // between two samples of one writer is the writer's own, whatever delays the reader had.
+  std::int64_t source_ns = 0;
+};
+
 template <class T>
 struct ReaderCallbacks {
   std::function<void(const T&)> on_data{};
   ReaderEvents events{};
+  // Used instead of on_data when set: the sample and its SampleInfo.
+  std::function<void(const T&, const SampleInfo&)> on_data_info{};
 };
 
 // An endpoint seen on the domain by discovery (for amsys-topic list).
@@ -89,6 +98,8 @@ class WriterImpl {
   virtual int matched() const = 0;
 };
 
+using SampleCallback = std::function<void(const void* sample, const SampleInfo& info)>;
+
 class ReaderImpl {
  public:
   virtual ~ReaderImpl() = default;
@@ -102,7 +113,7 @@ class Backend {
   virtual std::unique_ptr<WriterImpl> create_writer(const TopicSpec& topic, const Qos& qos,
                                                     WriterEvents events) = 0;
   virtual std::unique_ptr<ReaderImpl> create_reader(const TopicSpec& topic, const Qos& qos,
-                                                    std::function<void(const void*)> on_data,
+                                                    SampleCallback on_data,
                                                     ReaderEvents events) = 0;
   virtual std::vector<DiscoveredEndpoint> discovered() = 0;
 };
@@ -171,9 +182,15 @@ class Participant {
                                     std::optional<Qos> qos = std::nullopt) {
     const TopicSpec& spec = topic_spec(topic);
     detail::check_kind(spec, msg::MessageTraits<T>::kind, msg::MessageTraits<T>::name);
-    std::function<void(const void*)> on_data;
-    if (callbacks.on_data) {
-      on_data = [f = std::move(callbacks.on_data)](const void* p) { f(*static_cast<const T*>(p)); };
+    detail::SampleCallback on_data;
+    if (callbacks.on_data_info) {
+      on_data = [f = std::move(callbacks.on_data_info)](const void* p, const SampleInfo& i) {
+        f(*static_cast<const T*>(p), i);
+      };
+    } else if (callbacks.on_data) {
+      on_data = [f = std::move(callbacks.on_data)](const void* p, const SampleInfo&) {
+        f(*static_cast<const T*>(p));
+      };
     }
     return std::make_unique<Reader<T>>(backend_->create_reader(
         spec, qos ? *qos : qos_of(topic), std::move(on_data), std::move(callbacks.events)));

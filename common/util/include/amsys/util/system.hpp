@@ -14,6 +14,12 @@ void pin_to_cpu(int core);
 // Tries SCHED_FIFO at `priority`; returns false (and leaves the policy alone) if not permitted.
 bool try_realtime_priority(int priority);
 
+// Tries mlockall(MCL_CURRENT | MCL_FUTURE): no page of the process (its code and the shared
+// libraries' included) is reclaimed and faulted back from disk in the middle of a control
+// period. Returns false with errno's text in `why` if not permitted (RLIMIT_MEMLOCK, no
+// CAP_IPC_LOCK).
+bool try_lock_memory(std::string& why);
+
 // Environment variable or `fallback` when unset or empty.
 std::string env_or(const char* name, const std::string& fallback);
 
