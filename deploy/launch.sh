@@ -227,6 +227,9 @@ if ((failed == 0)); then
     if timeout -k 1 5 "$path" --help 2>/dev/null </dev/null | grep -q -- "--scenario"; then
       cmd+=(--scenario "$scenario")
     fi
+    # Lockstep: the plant's start barrier also waits for the recorder (a reader of truth), so
+    # that the recording misses no step.
+    [[ $mode == lockstep && $(basename "${!exe}") == amsys-plant ]] && cmd+=(--truth-readers 1)
     cmd+=("${!args}")
     start "$n" "${!core}" "${cmd[@]}"
     say "started $n (pid ${pid[$n]}, ${!dds}${!core:+, core ${!core}})"

@@ -82,14 +82,8 @@ int main(int argc, char** argv) {
           }
           const std::int64_t t0 = util::monotonic_ns();
           const double t = plant_seconds(e.stamp_ns);
-          const planning::ZetaReference ref = trajectory.sample(t);
-          control::ControllerInput in;
-          in.t = t;
-          in.measurement_seq = e.measurement_seq;
-          in.q_measured = to_vector<8>(e.q_measured);
-          in.zeta_ref = ref.position;
-          in.zeta_ref_d = ref.velocity;
-          in.zeta_ref_dd = ref.acceleration;
+          const control::ControllerInput in = control::make_input(
+              t, e.measurement_seq, to_vector<8>(e.q_measured), trajectory.sample(t));
           estimation::StateEstimate est;
           est.q = to_vector<8>(e.q);
           est.qd = to_vector<8>(e.qd);

@@ -24,6 +24,7 @@ struct PlantFlags {
   bool no_noise = false;
   double grace_ms = 20.0;
   double duration_s = 0.0;
+  int truth_readers = 0;
 };
 
 msg::PlantFaultState fault_state(const PlantNode& node, std::uint64_t seq) {
@@ -58,6 +59,11 @@ int main(int argc, char** argv) {
   app.add_flag("--no-noise", f.no_noise, "measurement without noise");
   app.add_option("--grace-ms", f.grace_ms,
                  "failsafe: hold the last command this long after a missed deadline")
+      ->capture_default_str();
+  app.add_option("--truth-readers", f.truth_readers,
+                 "lockstep: before the first step, also wait until this many readers of the truth "
+                 "topic are matched (the recorder), so that they miss nothing")
+      ->check(CLI::Range(0, 100))
       ->capture_default_str();
   app.add_option("--duration", f.duration_s,
                  "stop after this plant time, s (default: the scenario's; 0 without one: run "
@@ -189,20 +195,38 @@ int main(int argc, char** argv) {
       std::unique_lock lock(m);
       while (!util::shutdown_requested()) {
         const bool ready = meas_writer->matched_count() > 0 && cmd_reader->matched_count() > 0 &&
+                           truth_writer->matched_count() >= f.truth_readers &&
                            events_received >= expected_events;
         if (ready) break;
         cv.wait_for(lock, 50ms);
       }
-      spdlog::info("lockstep: loop matched, {} scheduled events received", events_received);
+      spdlog::info("lockstep: loop matched, {} truth readers, {} scheduled events received",
+                   truth_writer->matched_count(), events_received);
     }
 
     const auto period = std::chrono::nanoseconds(nanoseconds(dt));
     auto next = std::chrono::steady_clock::now();
     std::int64_t last_state_ns = 0;
-    std::uint64_t overruns = 0, lockstep_misses = 0;
+    std::uint64_t overruns = 0, lockstep_misses = 0, ack_timeouts = 0;
+    constexpr std::uint64_t kAckEvery = transport::kLockstepAckEvery;
+    constexpr auto kAckTimeout = std::chrono::seconds(5);
     FailsafeMode last_mode = FailsafeMode::normal;
+    bool hold_logged = false;
     for (std::uint64_t k = 0; (steps == 0 || k < steps) && !util::shutdown_requested(); ++k) {
       if (lockstep) {
+        // Pace the loop to its slowest reliable reader (the recorder): every kAckEvery steps,
+        // wait until truth and measurements so far are acknowledged, so that the histories
+        // (kLockstepHistoryDepth deep) never drop a sample a reader has not got yet. Not under
+        // `m`: the vendor's thread that takes the acknowledgments also delivers the commands.
+        if (k > 0 && k % kAckEvery == 0 &&
+            !(truth_writer->wait_for_acks(kAckTimeout) &&
+              meas_writer->wait_for_acks(kAckTimeout))) {
+          ++ack_timeouts;
+          if (ack_timeouts == 1 || ack_timeouts % 100 == 0) {
+            spdlog::warn("lockstep: a reader did not acknowledge within {} s (times so far: {})",
+                         std::chrono::duration<double>(kAckTimeout).count(), ack_timeouts);
+          }
+        }
         std::unique_lock lock(m);
         const model::PlantSample y = node.last();
         publish(y);
@@ -235,17 +259,25 @@ int main(int argc, char** argv) {
         const model::PlantSample& y = node.step(node.plant().time(), true);
         publish(y);
         if (node.failsafe_mode() != last_mode) {
+          // Holds bridged within the grace are routine on a preempted machine: the first and
+          // every 100th are logged (all are counted and published); safe descents always.
           const FailsafeMode mode = node.failsafe_mode();
+          const std::uint64_t holds = node.missed_deadlines();
           if (mode == FailsafeMode::holding) {
-            spdlog::warn("command deadline missed at t={:.3f} s: holding the last valid command",
-                         y.t);
+            hold_logged = holds == 1 || holds % 100 == 0;
+            if (hold_logged) {
+              spdlog::warn(
+                  "command deadline missed at t={:.3f} s: holding the last valid command (holds "
+                  "so far: {})",
+                  y.t, holds);
+            }
           } else if (mode == FailsafeMode::safe_descent) {
             spdlog::warn("no valid command for {:.0f} ms at t={:.3f} s: failsafe safe descent",
                          1e3 * (fo.command_deadline_s + fo.grace_s), y.t);
-          } else {
-            spdlog::warn(
-                "commands are back at t={:.3f} s: {}", y.t,
-                last_mode == FailsafeMode::holding ? "hold ended" : "leaving the safe descent");
+          } else if (last_mode == FailsafeMode::safe_descent) {
+            spdlog::warn("commands are back at t={:.3f} s: leaving the safe descent", y.t);
+          } else if (hold_logged) {
+            spdlog::warn("commands are back at t={:.3f} s: hold ended", y.t);
           }
           last_mode = mode;
         }
@@ -262,9 +294,10 @@ int main(int argc, char** argv) {
       publish_state();
       spdlog::info(
           "stopped at t={:.3f} s: refused commands {}, missed deadlines {}, failsafe "
-          "entries {}, deadline events {}, overruns {}, lockstep misses {}",
+          "entries {}, deadline events {}, overruns {}, lockstep misses {}, acknowledgment "
+          "timeouts {}",
           node.plant().time(), node.refused_commands(), node.missed_deadlines(),
-          node.failsafe_entries(), deadline_events, overruns, lockstep_misses);
+          node.failsafe_entries(), deadline_events, overruns, lockstep_misses, ack_timeouts);
     }
     std::this_thread::sleep_for(200ms);  // let the last reliable samples go out
     return kExitOk;

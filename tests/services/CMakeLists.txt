@@ -26,10 +26,10 @@ endif()
 # --- the five services over DDS (domains 200-215) ---
 set(services_system_defs AMSYS_BIN_DIR="${CMAKE_BINARY_DIR}/bin" AMSYS_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 amsys_add_gtest(test_services_distributed LABEL services SERIAL TIMEOUT 400
-  SOURCES test_distributed.cpp LIBS amsys_transport)
+  SOURCES test_distributed.cpp LIBS amsys_transport nlohmann_json::nlohmann_json)
 target_compile_definitions(test_services_distributed PRIVATE ${services_system_defs})
 add_dependencies(test_services_distributed amsys-plant amsys-estimator amsys-planner
-  amsys-controller amsys-supervisor amsys-sim)
+  amsys-controller amsys-supervisor amsys-sim amsys-record)
 
 # DDS-free service cores (common/services): in-process closed loops, no DDS, no processes.
 if(TARGET amsys_service_core AND TARGET amsys_sim

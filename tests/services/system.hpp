@@ -13,6 +13,7 @@ namespace amsys::test {
 struct Vendors {
   std::string plant = "fastdds", estimator = "fastdds", planner = "fastdds", controller = "fastdds",
               supervisor = "fastdds";
+  std::vector<std::string> plant_args{};  // extra arguments of the plant
 };
 
 inline std::string scenario_path(const std::string& name) {
@@ -23,7 +24,11 @@ class System {
  public:
   System(int domain, const std::string& mode, const std::string& scenario, const Vendors& v,
          const std::string& log_dir)
-      : domain_(domain), mode_(mode), scenario_(scenario), log_dir_(log_dir) {
+      : domain_(domain),
+        mode_(mode),
+        scenario_(scenario),
+        log_dir_(log_dir),
+        plant_args_(v.plant_args) {
     start("estimator", v.estimator, false);
     start("planner", v.planner, true);
     start("controller", v.controller, true);
@@ -49,6 +54,7 @@ class System {
       args.push_back("--cpu");
       args.push_back(name == "supervisor" || name == "planner" ? "0" : "1");
     }
+    if (name == "plant") args.insert(args.end(), plant_args_.begin(), plant_args_.end());
     const std::string log = log_dir_ + "/" + name + (restarts_++ > 4 ? "-restart" : "") + ".log";
     logs_[index(name)] = log;
     children_[index(name)] = std::make_unique<Child>(args, log);
@@ -101,6 +107,7 @@ class System {
   }
   int domain_;
   std::string mode_, scenario_, log_dir_;
+  std::vector<std::string> plant_args_;
   int restarts_ = 0;
   static constexpr const char* kRtPriority = "50";
   std::string logs_[5];

@@ -76,14 +76,8 @@ TEST_P(EstimatorNodeLockstep, ReproducesTheBuiltInEstimatorBitForBit) {
   for (int k = 0; k < steps; ++k) {
     const model::PlantSample& y = plant.last();
     ASSERT_TRUE(node.ready_for(y.seq)) << "step " << k;
-    const planning::ZetaReference ref = planner.sample(y.t);
-    control::ControllerInput in;
-    in.t = y.t;
-    in.measurement_seq = y.seq;
-    in.q_measured = y.q_measured;
-    in.zeta_ref = ref.position;
-    in.zeta_ref_d = ref.velocity;
-    in.zeta_ref_dd = ref.acceleration;
+    const control::ControllerInput in =
+        control::make_input(y.t, y.seq, y.q_measured, planner.sample(y.t));
     const control::ControllerOutput& out_a = a.step(in);
     const estimation::StateEstimate& est = node.on_measurement(y.seq, y.q_measured);
     EXPECT_EQ(node.last_seq(), y.seq);

@@ -75,6 +75,42 @@ bool within_limits(const model::VehicleParams& v, const model::Vec6& u) {
   return true;
 }
 
+// What the vehicle did during `duration_s` of safe descent (silence from the controller); the
+// vertical-speed figures from `settle_s` on.
+struct DescentStats {
+  double max_tilt = 0.0, max_joint_dev = 0.0, max_yaw_rate = 0.0;
+  double vz_settled = 0.0, vz_min = 0.0, vz_max = -1e9;
+  bool limits_ok = true;
+  bool stayed_in_descent = true;
+};
+
+DescentStats watch_descent(ClosedLoop& loop, double settle_s, double duration_s) {
+  DescentStats d;
+  const double t0 = loop.now();
+  const model::Vec8 q_hold = loop.node.failsafe_state().q_hold;
+  bool settled = false;
+  while (loop.now() < t0 + duration_s) {
+    loop.silent_step();
+    const model::PlantSample& y = loop.node.last();
+    d.stayed_in_descent =
+        d.stayed_in_descent && loop.node.failsafe_mode() == FailsafeMode::safe_descent;
+    d.max_tilt =
+        std::max({d.max_tilt, std::abs(y.q_true[model::kTheta]), std::abs(y.q_true[model::kPhi])});
+    for (int i : {model::kTheta1, model::kTheta2}) {
+      d.max_joint_dev = std::max(d.max_joint_dev, std::abs(y.q_true[i] - q_hold[i]));
+    }
+    d.max_yaw_rate = std::max(d.max_yaw_rate, std::abs(y.qd_true[model::kPsi]));
+    d.limits_ok = d.limits_ok && within_limits(loop.vehicle, loop.node.applied_command());
+    if (loop.now() >= t0 + settle_s) {
+      if (!settled) d.vz_settled = y.qd_true[model::kZ];
+      settled = true;
+      d.vz_min = std::min(d.vz_min, y.qd_true[model::kZ]);
+      d.vz_max = std::max(d.vz_max, y.qd_true[model::kZ]);
+    }
+  }
+  return d;
+}
+
 }  // namespace
 
 // Holding within 3-4 control periods of the last command (issue: failsafe within 5), holding
@@ -131,42 +167,22 @@ TEST(PlantNodeFailsafe, DescendsSlowlyAndLevelThenResumesWithoutAJump) {
   const model::Vec8 q_start = loop.node.last().q_true;
   // Silence until safe descent begins.
   while (loop.node.failsafe_mode() != FailsafeMode::safe_descent) loop.silent_step();
-  const double t0 = loop.now();
-  const model::Vec8 q_hold = loop.node.failsafe_state().q_hold;
-  double max_tilt = 0.0, max_joint_dev = 0.0, vz_min = 0.0, vz_max = -1e9, max_yaw_rate = 0.0;
-  double vz_1s = 0.0;
-  bool limits_ok = true;
-  while (loop.now() < t0 + 5.0) {
-    loop.silent_step();
-    const model::PlantSample& y = loop.node.last();
-    ASSERT_EQ(loop.node.failsafe_mode(), FailsafeMode::safe_descent);
-    max_tilt =
-        std::max({max_tilt, std::abs(y.q_true[model::kTheta]), std::abs(y.q_true[model::kPhi])});
-    for (int i : {model::kTheta1, model::kTheta2}) {
-      max_joint_dev = std::max(max_joint_dev, std::abs(y.q_true[i] - q_hold[i]));
-    }
-    max_yaw_rate = std::max(max_yaw_rate, std::abs(y.qd_true[model::kPsi]));
-    limits_ok = limits_ok && within_limits(loop.vehicle, loop.node.applied_command());
-    if (loop.now() >= t0 + 1.0) {
-      if (vz_1s == 0.0) vz_1s = y.qd_true[model::kZ];
-      vz_min = std::min(vz_min, y.qd_true[model::kZ]);
-      vz_max = std::max(vz_max, y.qd_true[model::kZ]);
-    }
-  }
+  const DescentStats d = watch_descent(loop, 1.0, 5.0);
+  EXPECT_TRUE(d.stayed_in_descent);
   const model::PlantSample& end = loop.node.last();
   std::printf(
       "[ failsafe ] descent: vz after 1 s %.3f m/s, in [%.3f, %.3f] over 1-5 s, "
       "max |tilt| %.4f rad, max joint drift %.4f rad, max |yaw rate| %.4f rad/s, "
       "z %.3f -> %.3f m, x/y drift %.3f/%.3f m\n",
-      vz_1s, vz_min, vz_max, max_tilt, max_joint_dev, max_yaw_rate, q_start[model::kZ],
-      end.q_true[model::kZ], end.q_true[model::kX] - q_start[model::kX],
+      d.vz_settled, d.vz_min, d.vz_max, d.max_tilt, d.max_joint_dev, d.max_yaw_rate,
+      q_start[model::kZ], end.q_true[model::kZ], end.q_true[model::kX] - q_start[model::kX],
       end.q_true[model::kY] - q_start[model::kY]);
-  EXPECT_NEAR(vz_1s, -loop.failsafe.descent_rate_mps, 0.05);
-  EXPECT_GT(vz_min, -loop.failsafe.descent_rate_mps - 0.05);
-  EXPECT_LT(vz_max, -loop.failsafe.descent_rate_mps + 0.05);
-  EXPECT_LT(max_tilt, 0.1);
-  EXPECT_LT(max_joint_dev, 0.05);
-  EXPECT_TRUE(limits_ok);
+  EXPECT_NEAR(d.vz_settled, -loop.failsafe.descent_rate_mps, 0.05);
+  EXPECT_GT(d.vz_min, -loop.failsafe.descent_rate_mps - 0.05);
+  EXPECT_LT(d.vz_max, -loop.failsafe.descent_rate_mps + 0.05);
+  EXPECT_LT(d.max_tilt, 0.1);
+  EXPECT_LT(d.max_joint_dev, 0.05);
+  EXPECT_TRUE(d.limits_ok);
   EXPECT_NEAR(end.q_true[model::kZ] - q_start[model::kZ], -1.5, 0.15);
 
   // A restarted controller (the SIGKILL case): a fresh Controller resets at the measurement and
@@ -497,36 +513,16 @@ TEST(PlantNodeFailsafe, DescendsSlowlyAndLevelWithPayloadAndRotorFaults) {
   for (int k = 0; k < 5000; ++k) loop.step();
   ASSERT_NEAR(loop.node.last().q_true[model::kZ], 1.0, 0.02);
   while (loop.node.failsafe_mode() != FailsafeMode::safe_descent) loop.silent_step();
-  const double t0 = loop.now();
-  const model::Vec8 q_hold = loop.node.failsafe_state().q_hold;
-  double max_tilt = 0.0, max_joint_dev = 0.0, vz_min = 0.0, vz_max = -1e9, max_yaw_rate = 0.0;
-  double vz_1s = 0.0;
-  bool limits_ok = true;
-  while (loop.now() < t0 + 5.0) {
-    loop.silent_step();
-    const model::PlantSample& y = loop.node.last();
-    max_tilt =
-        std::max({max_tilt, std::abs(y.q_true[model::kTheta]), std::abs(y.q_true[model::kPhi])});
-    for (int i : {model::kTheta1, model::kTheta2}) {
-      max_joint_dev = std::max(max_joint_dev, std::abs(y.q_true[i] - q_hold[i]));
-    }
-    max_yaw_rate = std::max(max_yaw_rate, std::abs(y.qd_true[model::kPsi]));
-    limits_ok = limits_ok && within_limits(loop.vehicle, loop.node.applied_command());
-    if (loop.now() >= t0 + 1.5) {
-      if (vz_1s == 0.0) vz_1s = y.qd_true[model::kZ];
-      vz_min = std::min(vz_min, y.qd_true[model::kZ]);
-      vz_max = std::max(vz_max, y.qd_true[model::kZ]);
-    }
-  }
+  const DescentStats d = watch_descent(loop, 1.5, 5.0);
   std::printf(
       "[ failsafe ] payload + rotor faults: vz after 1.5 s %.3f m/s, in [%.3f, %.3f] "
       "over 1.5-5 s, max |tilt| %.4f rad, max joint drift %.4f rad, max |yaw rate| "
       "%.4f rad/s\n",
-      vz_1s, vz_min, vz_max, max_tilt, max_joint_dev, max_yaw_rate);
-  EXPECT_GT(vz_min, -loop.failsafe.descent_rate_mps - 0.1);
-  EXPECT_LT(vz_max, -loop.failsafe.descent_rate_mps + 0.1);
-  EXPECT_LT(max_tilt, 0.1);
-  EXPECT_LT(max_joint_dev, 0.05);
-  EXPECT_LT(max_yaw_rate, 0.1);
-  EXPECT_TRUE(limits_ok);
+      d.vz_settled, d.vz_min, d.vz_max, d.max_tilt, d.max_joint_dev, d.max_yaw_rate);
+  EXPECT_GT(d.vz_min, -loop.failsafe.descent_rate_mps - 0.1);
+  EXPECT_LT(d.vz_max, -loop.failsafe.descent_rate_mps + 0.1);
+  EXPECT_LT(d.max_tilt, 0.1);
+  EXPECT_LT(d.max_joint_dev, 0.05);
+  EXPECT_LT(d.max_yaw_rate, 0.1);
+  EXPECT_TRUE(d.limits_ok);
 }

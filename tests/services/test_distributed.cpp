@@ -8,6 +8,8 @@
 #include <sstream>
 #include <thread>
 
+#include <nlohmann/json.hpp>
+
 #include "amsys/transport/transport.hpp"
 #include "amsys/util/system.hpp"
 #include "system.hpp"
@@ -57,16 +59,67 @@ std::string log_dir(const std::string& name) {
 struct Deployment {
   const char* name;
   test::Vendors vendors;
+  const char* recorder;
 };
 const Deployment kDeployments[] = {
-    {"all_fastdds", {}},
-    {"all_cyclonedds", {"cyclonedds", "cyclonedds", "cyclonedds", "cyclonedds", "cyclonedds"}},
-    {"mixed_vendor", {"cyclonedds", "cyclonedds", "fastdds", "fastdds", "fastdds"}},
+    {"all_fastdds", {}, "fastdds"},
+    {"all_cyclonedds",
+     {"cyclonedds", "cyclonedds", "cyclonedds", "cyclonedds", "cyclonedds"},
+     "cyclonedds"},
+    {"mixed_vendor", {"cyclonedds", "cyclonedds", "fastdds", "fastdds", "fastdds"}, "fastdds"},
 };
+
+// Every value of amsys-sim's metrics.json but the run's own (wall time, real-time factor, file
+// names) against the recorder's: "path: sim value vs recorded value" for each difference.
+void compare_metrics(const nlohmann::json& sim, const nlohmann::json& rec, const std::string& path,
+                     std::vector<std::string>& diffs) {
+  if (sim.is_object()) {
+    for (const auto& [key, value] : sim.items()) {
+      if (path.empty() && (key == "run" || key == "real_time_factor" || key == "wall_time_s")) {
+        continue;
+      }
+      if (!rec.is_object() || !rec.contains(key)) {
+        diffs.push_back(path + "/" + key + ": missing from the recording");
+        continue;
+      }
+      compare_metrics(value, rec[key], path + "/" + key, diffs);
+    }
+  } else if (sim.is_array()) {
+    if (!rec.is_array() || rec.size() != sim.size()) {
+      diffs.push_back(path + ": " + sim.dump() + " vs " + rec.dump());
+      return;
+    }
+    for (std::size_t i = 0; i < sim.size(); ++i) {
+      compare_metrics(sim[i], rec[i], path + "/" + std::to_string(i), diffs);
+    }
+  } else if (sim != rec) {
+    diffs.push_back(path + ": " + sim.dump() + " vs " + rec.dump());
+  }
+}
+
+nlohmann::json read_json(const std::string& file) {
+  std::ifstream in(file);
+  if (!in) return nlohmann::json{};
+  return nlohmann::json::parse(in, nullptr, false);
+}
+
+bool wait_for_line(const std::string& file, const std::string& text, double timeout_s) {
+  const std::int64_t end = util::monotonic_ns() + static_cast<std::int64_t>(timeout_s * 1e9);
+  while (util::monotonic_ns() < end) {
+    std::ifstream in(file);
+    for (std::string line; std::getline(in, line);)
+      if (line.find(text) != std::string::npos) return true;
+    std::this_thread::sleep_for(50ms);
+  }
+  return false;
+}
 
 class LockstepPaperScenario : public ::testing::TestWithParam<int> {};
 
-TEST_P(LockstepPaperScenario, TruthIsBitIdenticalToAmsysSim) {
+// The 70 s paper scenario in lockstep over DDS with all five services and the recorder: every
+// truth sample equals amsys-sim's to the bit, and so does every figure of the metrics the
+// recorder computes from what it recorded.
+TEST_P(LockstepPaperScenario, TruthAndRecordedMetricsAreBitIdenticalToAmsysSim) {
   const Deployment& dep = kDeployments[GetParam()];
   const int domain = 200 + GetParam();
   const std::string scenario = test::scenario_path("deploy/scenarios/paper.yaml");
@@ -88,7 +141,17 @@ TEST_P(LockstepPaperScenario, TruthIsBitIdenticalToAmsysSim) {
                                          have[t.seq] = 1;
                                          received.fetch_add(1);
                                        }});
-  test::System system(domain, "lockstep", scenario, dep.vendors, dir);
+  // The recorder first, as the launcher starts it; the plant's start barrier waits for both
+  // readers of truth (this observer and the recorder).
+  test::Child recorder(
+      {test::bin("amsys-record"), "--dds", dep.recorder, "--domain", std::to_string(domain),
+       "--mode", "lockstep", "--out", dir + "/rec", "--scenario", scenario, "--profile", "tuned"},
+      dir + "/record.log");
+  ASSERT_TRUE(wait_for_line(dir + "/record.log", "amsys-record: recording", 20))
+      << "the recorder did not start";
+  test::Vendors vendors = dep.vendors;
+  vendors.plant_args = {"--truth-readers", "2"};
+  test::System system(domain, "lockstep", scenario, vendors, dir);
   const int supervisor_exit = system.child("supervisor").wait();  // ends with the scenario
   const std::int64_t t_end = util::monotonic_ns();
   // The observer may still be taking the last samples: wait (3 s at most) until every row of
@@ -103,6 +166,8 @@ TEST_P(LockstepPaperScenario, TruthIsBitIdenticalToAmsysSim) {
   }
   system.stop_all();
   EXPECT_EQ(supervisor_exit, 0) << system.log_tails();
+  recorder.signal(SIGTERM);
+  EXPECT_EQ(recorder.wait(), 0);
 
   std::size_t missing = 0, differing = 0;
   double max_diff = 0;
@@ -125,6 +190,25 @@ TEST_P(LockstepPaperScenario, TruthIsBitIdenticalToAmsysSim) {
       differing, max_diff, static_cast<unsigned long long>(first_differing));
   EXPECT_EQ(missing, 0u) << system.log_tails();
   EXPECT_EQ(differing, 0u) << "the distributed lockstep run is not bit-identical to amsys-sim";
+
+  const nlohmann::json sim_metrics = read_json(dir + "/sim/metrics.json");
+  const nlohmann::json rec_metrics = read_json(dir + "/rec/metrics.json");
+  ASSERT_TRUE(sim_metrics.is_object()) << "amsys-sim wrote no metrics.json";
+  ASSERT_TRUE(rec_metrics.is_object()) << "the recorder wrote no metrics.json";
+  std::vector<std::string> diffs;
+  compare_metrics(sim_metrics, rec_metrics, "", diffs);
+  std::printf("%s: recorder metrics: %zu values differ from amsys-sim's; EE RMS %s m (sim %s m)\n",
+              dep.name, diffs.size(), rec_metrics["overall"]["ee_position_rms_m"].dump().c_str(),
+              sim_metrics["overall"]["ee_position_rms_m"].dump().c_str());
+  // Every step assembled from its own samples: none skipped, none carried from the step before.
+  const nlohmann::json rec_run = rec_metrics["run"]["recorder"];
+  EXPECT_EQ(rec_run["steps"], 70000) << rec_run.dump();
+  EXPECT_EQ(rec_run["skipped_steps"], 0) << rec_run.dump();
+  EXPECT_EQ(rec_run["late_samples"], 0) << rec_run.dump();
+  for (const auto& [part, n] : rec_run["carried"].items()) EXPECT_EQ(n, 0) << part;
+  std::string first;
+  for (std::size_t i = 0; i < diffs.size() && i < 10; ++i) first += "  " + diffs[i] + "\n";
+  EXPECT_TRUE(diffs.empty()) << "the recorded run's metrics differ from amsys-sim's:\n" << first;
 }
 
 INSTANTIATE_TEST_SUITE_P(Deployments, LockstepPaperScenario, ::testing::Range(0, 3),

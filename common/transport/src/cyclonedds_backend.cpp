@@ -226,6 +226,9 @@ class CycloneWriter final : public WriterImpl {
     check(dds_write(writer_, vendor_sample_.data()), "dds_write");
   }
   int matched() const override { return matched_.load(); }
+  bool wait_for_acks(std::chrono::nanoseconds timeout) override {
+    return dds_wait_for_acks(writer_, timeout.count()) == DDS_RETCODE_OK;
+  }
 
  private:
   static void on_matched(dds_entity_t, const dds_publication_matched_status_t status, void* arg) {

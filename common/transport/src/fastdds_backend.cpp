@@ -253,7 +253,9 @@ class FastWriter final : public WriterImpl, public fdds::DataWriterListener {
     if (qos.liveliness_lease.count() > 0) {
       q.liveliness().announcement_period = duration_of(qos.liveliness_lease / 5);
     }
-    q.reliable_writer_qos().times.heartbeatPeriod = Duration_t(0, 50000000);
+    q.reliable_writer_qos().times.heartbeatPeriod = qos.heartbeat_period.count() > 0
+                                                        ? duration_of(qos.heartbeat_period)
+                                                        : Duration_t(0, 50000000);
     writer_ = participant_->publisher()->create_datawriter(topic, q, this, fdds::StatusMask::all());
     if (writer_ == nullptr) {
       type_support_.delete_data(vendor_sample_);
@@ -272,6 +274,9 @@ class FastWriter final : public WriterImpl, public fdds::DataWriterListener {
     if (!writer_->write(vendor_sample_)) throw TransportError("fastdds: write failed");
   }
   int matched() const override { return matched_.load(); }
+  bool wait_for_acks(std::chrono::nanoseconds timeout) override {
+    return writer_->wait_for_acknowledgments(duration_of(timeout)) == ReturnCode::RETCODE_OK;
+  }
 
   void on_publication_matched(fdds::DataWriter*, const fdds::PublicationMatchedStatus& s) override {
     matched_.store(s.current_count);

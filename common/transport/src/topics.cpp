@@ -74,14 +74,17 @@ Qos topic_qos(TopicId id, LoopMode mode, std::chrono::nanoseconds control_period
     if (mode == LoopMode::lockstep) {
       // Every sample matters in lockstep; the plant waits for the answer to each measurement.
       qos.reliability = Reliability::reliable;
-      qos.history_depth = 16;
       qos.deadline = std::chrono::nanoseconds{0};
     }
   }
-  if ((id == TopicId::truth || id == TopicId::controller_status) && mode == LoopMode::lockstep) {
-    // What the recorder assembles into the amsys-sim layout.
+  if (mode == LoopMode::lockstep &&
+      (spec.control_path || id == TopicId::truth || id == TopicId::controller_status)) {
+    // What the recorder assembles into the amsys-sim layout: reliable, and deep enough for a
+    // reader kLockstepAckEvery steps behind (the plant waits for acknowledgments that often),
+    // with heartbeats frequent enough that such a wait is short.
     qos.reliability = Reliability::reliable;
-    qos.history_depth = 64;
+    qos.history_depth = kLockstepHistoryDepth;
+    qos.heartbeat_period = 5ms;
   }
   return qos;
 }

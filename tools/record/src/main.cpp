@@ -145,6 +145,12 @@ int main(int argc, char** argv) {
       lo.vehicle = vehicle_file.empty() ? model::default_vehicle_params()
                                         : model::load_vehicle_params(vehicle_file);
       lo.scenario = scenario;
+      // Lockstep: every part of every step comes (reliable, deep histories), if only late
+      // behind a repair: wait for it up to a minute of steps rather than carry the step before.
+      if (config.mode == LoopMode::lockstep) {
+        lo.max_wait_steps = 60000;
+        lo.status_every_step = true;
+      }
       layout = std::make_unique<record::SimLayoutWriter>(std::move(lo));
     }
 

@@ -179,7 +179,7 @@ bool SimLayoutWriter::ready(std::uint64_t k) const {
   const Slot& s = slots_[k % slots_.size()];
   if (!s.used || s.seq != k) return false;
   if (!(s.has_truth && s.has_measurement && s.has_estimate && s.has_command)) return false;
-  if (!s.has_status && newest_command_ < k + kPartLag) return false;
+  if (!s.has_status && (options_.status_every_step || newest_command_ < k + kPartLag)) return false;
   const Slot& n = slots_[(k + 1) % slots_.size()];
   const bool next_truth = n.used && n.seq == k + 1 && n.has_truth;
   return next_truth || newest_ >= k + kPartLag;

@@ -169,15 +169,8 @@ bool ScenarioRunner::step() {
     ++next_clear_;
   }
   const planning::ZetaReference ref = planner_.sample(t);
-
-  control::ControllerInput in;
-  in.t = t;
-  in.measurement_seq = y.seq;
-  in.q_measured = y.q_measured;
-  in.zeta_ref = ref.position;
-  in.zeta_ref_d = ref.velocity;
-  in.zeta_ref_dd = ref.acceleration;
-  const control::ControllerOutput& out = controller_.step(in);
+  const control::ControllerOutput& out =
+      controller_.step(control::make_input(t, y.seq, y.q_measured, ref));
 
   StepRecord& r = record_;
   r.seq = y.seq;

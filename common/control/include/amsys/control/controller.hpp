@@ -33,6 +33,21 @@ struct ControllerInput {
   model::Vec6 zeta_ref_dd = model::Vec6::Zero();  // ζ̈_r (used with feedforward)
 };
 
+// The input for one step from a measurement and the reference at its time; `Reference` is any
+// type with position, velocity and acceleration (planning::ZetaReference).
+template <class Reference>
+ControllerInput make_input(double t, std::uint64_t measurement_seq, const model::Vec8& q_measured,
+                           const Reference& ref) {
+  ControllerInput in;
+  in.t = t;
+  in.measurement_seq = measurement_seq;
+  in.q_measured = q_measured;
+  in.zeta_ref = ref.position;
+  in.zeta_ref_d = ref.velocity;
+  in.zeta_ref_dd = ref.acceleration;
+  return in;
+}
+
 struct ControllerOutput {
   double t = 0.0;
   std::uint64_t measurement_seq = 0;

@@ -21,6 +21,9 @@ struct Qos {
   Durability durability = Durability::volatile_;
   std::chrono::nanoseconds deadline{0};          // 0: none
   std::chrono::nanoseconds liveliness_lease{0};  // 0: infinite (automatic liveliness)
+  // Reliable writers: how often a heartbeat asks the readers to acknowledge. 0: the backend's
+  // default (Fast DDS 50 ms; Cyclone DDS schedules its own).
+  std::chrono::nanoseconds heartbeat_period{0};
 };
 
 enum class TopicId : std::uint8_t {
@@ -65,6 +68,11 @@ Qos topic_qos(TopicId id, LoopMode mode = LoopMode::realtime,
 
 // Deadline of the control-path topics in control periods (DESIGN.md: 3 periods on one host).
 inline constexpr int kControlDeadlinePeriods = 3;
+// Lockstep: the plant waits until every reliable reader has acknowledged truth and measurements
+// every kLockstepAckEvery steps; the recorded topics keep kLockstepHistoryDepth samples, so a
+// reader that far behind loses none.
+inline constexpr int kLockstepAckEvery = 256;
+inline constexpr int kLockstepHistoryDepth = 1024;
 // Liveliness lease of every writer: a killed service is noticed within this time.
 inline constexpr std::chrono::milliseconds kLivelinessLease{500};
 

@@ -96,6 +96,7 @@ class WriterImpl {
   virtual ~WriterImpl() = default;
   virtual void write(const void* sample) = 0;
   virtual int matched() const = 0;
+  virtual bool wait_for_acks(std::chrono::nanoseconds timeout) = 0;
 };
 
 using SampleCallback = std::function<void(const void* sample, const SampleInfo& info)>;
@@ -137,6 +138,9 @@ class Writer {
   // Publishes one sample; no heap allocation in the project's code on this path.
   void write(const T& sample) { impl_->write(&sample); }
   int matched_count() const { return impl_->matched(); }
+  // Reliable topics: waits until every matched reliable reader has acknowledged every sample
+  // written so far (true), or the timeout passed (false). Immediate without such readers.
+  bool wait_for_acks(std::chrono::nanoseconds timeout) { return impl_->wait_for_acks(timeout); }
   // Waits until at least `readers` readers are matched; false on timeout.
   bool wait_for_match(std::chrono::nanoseconds timeout, int readers = 1) const {
     return detail::wait_until([&] { return impl_->matched() >= readers; }, timeout);

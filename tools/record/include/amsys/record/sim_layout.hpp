@@ -55,6 +55,10 @@ struct SimLayoutOptions {
   // A step waits at most this many newer steps for its missing parts, then leaves with the
   // parts it has (the others carried from the step before).
   std::uint64_t max_wait_steps = 2000;
+  // Lockstep: every step has its controller status (reliable); wait for it like for the other
+  // parts. Otherwise (realtime, best effort) a step leaves without it once commands are 50
+  // steps ahead.
+  bool status_every_step = false;
 };
 
 // What went into the layout.
