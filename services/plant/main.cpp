@@ -105,6 +105,7 @@ int main(int argc, char** argv) {
     std::size_t events_received = 0;
     std::uint64_t answered_seq = ~0ULL;
     std::uint64_t deadline_events = 0;
+    RefusalCounter foreign("command answering no measurement of this plant");
 
     auto participant = make_participant(o, "amsys-plant", dt);
     auto meas_writer = participant->writer<msg::Measurement>(transport::TopicId::measurement);
@@ -118,6 +119,14 @@ int main(int argc, char** argv) {
              [&](const msg::ActuatorCommand& c) {
                std::lock_guard lock(m);
                if (lockstep && c.measurement_seq != node.last().seq) return;  // stale answer
+               if (!lockstep && c.stamp_ns > node.plant().time_ns()) {
+                 // Stamped ahead of this plant's time: it answers no measurement of this plant
+                 // (a controller still answering a previous plant run). Taking it would make
+                 // the command look fresh until plant time caught up with it.
+                 foreign.refuse("stamp {} ns is ahead of plant time {} ns", c.stamp_ns,
+                                node.plant().time_ns());
+                 return;
+               }
                // The plant owns time (DESIGN.md): a command is as old as the measurement it
                // answers, in plant time. A stall of this process then does not pass for a
                // late controller: while the plant stands still, no measurement goes unanswered.
@@ -295,9 +304,10 @@ int main(int argc, char** argv) {
       spdlog::info(
           "stopped at t={:.3f} s: refused commands {}, missed deadlines {}, failsafe "
           "entries {}, deadline events {}, overruns {}, lockstep misses {}, acknowledgment "
-          "timeouts {}",
+          "timeouts {}, commands from the future {}",
           node.plant().time(), node.refused_commands(), node.missed_deadlines(),
-          node.failsafe_entries(), deadline_events, overruns, lockstep_misses, ack_timeouts);
+          node.failsafe_entries(), deadline_events, overruns, lockstep_misses, ack_timeouts,
+          foreign.count());
     }
     std::this_thread::sleep_for(200ms);  // let the last reliable samples go out
     return kExitOk;

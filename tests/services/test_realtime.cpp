@@ -4,6 +4,7 @@
 
 #include <atomic>
 #include <cmath>
+#include <limits>
 #include <mutex>
 #include <thread>
 
@@ -48,6 +49,8 @@ struct Watch {
   double failsafe_seen_s = -1;               // wall time the first failsafe state arrived
   std::int64_t failsafe_stamp_ns = -1;
   msg::ActuatorCommand last_cmd{};
+  // The test's own stray commands (stamped far ahead) are not the controller's.
+  std::int64_t ignore_commands_after_ns = std::numeric_limits<std::int64_t>::max();
   double last_cmd_s = -1;
   std::uint64_t commands = 0;
   std::uint64_t commands_outside_limits = 0;
@@ -80,6 +83,7 @@ struct Watch {
     r2 = p.reader<msg::ActuatorCommand>(TopicId::actuator_command,
                                         {.on_data = [this](const msg::ActuatorCommand& c) {
                                           std::lock_guard lock(m);
+                                          if (c.stamp_ns > ignore_commands_after_ns) return;
                                           last_cmd = c;
                                           last_cmd_s = now_s();
                                           ++commands;
@@ -188,10 +192,32 @@ TEST(Realtime, KilledControllerPutsThePlantInFailsafeAndARestartedOneResumes) {
   Watch w(*obs);
   test::System system(domain, "realtime", test::scenario_path(kScenario), {}, fresh_dir("rt_kill"));
   ASSERT_TRUE(w.wait_for([&] { return w.commands > 3000; }, 20)) << "loop did not start";
+  // A stray writer keeps sending valid commands stamped ahead of plant time (a controller
+  // still answering a previous plant run): they answer no measurement of this plant and must not
+  // keep the failsafe away.
+  auto stray = obs->writer<msg::ActuatorCommand>(TopicId::actuator_command);
+  ASSERT_TRUE(stray->wait_for_match(5s));
+  msg::ActuatorCommand future{};
+  {
+    std::lock_guard lock(w.m);
+    future = w.last_cmd;
+  }
+  future.stamp_ns += 1'000'000'000'000LL;  // 1000 s ahead
+  {
+    std::lock_guard lock(w.m);
+    w.ignore_commands_after_ns = future.stamp_ns - 1;
+  }
   w.arm();
   system.child("controller").signal(SIGKILL);
   const double killed = now_s();
-  ASSERT_TRUE(w.wait_for([&] { return w.failsafe_seen_s > 0; }, 2)) << "no failsafe";
+  bool failsafe = false;
+  for (int i = 0; i < 2000 && !failsafe; ++i) {  // 2 s at most; not under w.m (own delivery)
+    stray->write(future);
+    std::this_thread::sleep_for(1ms);
+    std::lock_guard lock(w.m);
+    failsafe = w.failsafe_seen_s > 0;
+  }
+  ASSERT_TRUE(failsafe) << "no failsafe: commands stamped ahead of plant time kept it away";
   ASSERT_TRUE(w.wait_for([&] { return w.controller_lost_s > 0; }, 2)) << "supervisor silent";
   {
     std::lock_guard lock(w.m);
