@@ -218,6 +218,55 @@ TEST_P(DurableHistory, LateJoiningReaderGetsEveryKeptSampleInOrder) {
 
 INSTANTIATE_TEST_SUITE_P(AllDirections, DurableHistory, ::testing::Range(0, 4), direction_name);
 
+// In lockstep the recorded control-rate topics are transient-local with kLockstepHistoryDepth
+// samples: a reader whose side of the match completes after the writer has begun writing (the
+// plant's start barrier counts readers from the writer's side) still gets every sample.
+class LockstepHistory : public ::testing::TestWithParam<int> {};
+
+TEST_P(LockstepHistory, ReaderMatchedAfterTheFirstWritesGetsEverySampleInOrder) {
+  const Direction dir = kDirections[GetParam()];
+  const int domain = 174 + GetParam();
+  auto config = [&](Vendor v) {
+    ParticipantConfig c;
+    c.vendor = v;
+    c.domain = domain;
+    c.mode = LoopMode::lockstep;
+    return c;
+  };
+  auto pw = Participant::create(config(dir.writer));
+  auto writer = pw->writer<msg::Truth>(TopicId::truth);
+  constexpr std::uint64_t kCount = kLockstepAckEvery;  // what the plant writes between its waits
+  for (std::uint64_t k = 0; k < kCount; ++k) {
+    msg::Truth t{};
+    t.seq = k;
+    t.stamp_ns = static_cast<std::int64_t>(k) * 1'000'000;
+    writer->write(t);
+  }
+  std::mutex m;
+  std::vector<std::uint64_t> got;
+  auto pr = Participant::create(config(dir.reader));
+  auto reader = pr->reader<msg::Truth>(TopicId::truth, {.on_data = [&](const msg::Truth& t) {
+                                         std::lock_guard lock(m);
+                                         got.push_back(t.seq);
+                                       }});
+  ASSERT_TRUE(writer->wait_for_match(10s));
+  EXPECT_TRUE(writer->wait_for_acks(10s)) << "the late reader did not acknowledge the history";
+  std::vector<std::uint64_t> expected(kCount);
+  for (std::uint64_t k = 0; k < kCount; ++k) expected[k] = k;
+  const auto deadline = std::chrono::steady_clock::now() + 5s;
+  for (;;) {
+    {
+      std::lock_guard lock(m);
+      if (got.size() >= kCount || std::chrono::steady_clock::now() > deadline) break;
+    }
+    std::this_thread::sleep_for(20ms);
+  }
+  std::lock_guard lock(m);
+  EXPECT_EQ(got, expected);
+}
+
+INSTANTIATE_TEST_SUITE_P(AllDirections, LockstepHistory, ::testing::Range(0, 4), direction_name);
+
 }  // namespace
 
 namespace {

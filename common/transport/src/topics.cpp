@@ -81,8 +81,12 @@ Qos topic_qos(TopicId id, LoopMode mode, std::chrono::nanoseconds control_period
       (spec.control_path || id == TopicId::truth || id == TopicId::controller_status)) {
     // What the recorder assembles into the amsys-sim layout: reliable, and deep enough for a
     // reader kLockstepAckEvery steps behind (the plant waits for acknowledgments that often),
-    // with heartbeats frequent enough that such a wait is short.
+    // with heartbeats frequent enough that such a wait is short. Transient-local: a reader whose
+    // side of the match completes after the writer's has begun (the writer counts it matched, it
+    // does not know the writer yet) still gets the samples written meanwhile. A volatile reader
+    // need not: the recorder lost the first 55 truth samples of a Fast DDS run that way.
     qos.reliability = Reliability::reliable;
+    qos.durability = Durability::transient_local;
     qos.history_depth = kLockstepHistoryDepth;
     qos.heartbeat_period = 5ms;
   }
