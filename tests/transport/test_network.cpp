@@ -134,11 +134,6 @@ class NamedInterface : public ::testing::TestWithParam<std::tuple<int, int>> {};
 TEST_P(NamedInterface, ServicesInTwoNamespacesTalkOverTheVeth) {
   if (geteuid() != 0) GTEST_SKIP() << "needs root for network namespaces";
   const auto [wi, ri] = GetParam();
-  if (wi == 0 && ri == 0) {
-    // Known gap: two Fast DDS 2.9.1 participants on a named interface do not discover each other
-    // over SPDP multicast (each does discover Cyclone DDS, both ways). docs/architecture.md.
-    GTEST_SKIP() << "fastdds <-> fastdds discovery over a named interface needs unicast peers";
-  }
   Namespaces spaces;
   const std::string a = spaces.make("a");
   const std::string b = spaces.make("b");

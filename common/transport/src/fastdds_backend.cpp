@@ -109,11 +109,13 @@ void apply_qos(EntityQos& q, const Qos& qos) {
   }
 }
 
-rtps::Locator_t udp_locator(const std::string& ipv4) {
+// Port 0: Fast DDS derives the well-known ports from domain and participant (for an initial peer:
+// every participant's metatraffic unicast port).
+rtps::Locator_t udp_locator(const std::string& ipv4, std::uint32_t port = 0) {
   rtps::Locator_t locator;
   locator.kind = LOCATOR_KIND_UDPv4;
   eprosima::fastrtps::rtps::IPLocator::setIPv4(locator, ipv4);
-  locator.port = 0;  // port 0: Fast DDS derives the well-known ports from domain and participant
+  locator.port = port;
   return locator;
 }
 
@@ -139,8 +141,16 @@ class FastParticipant final : public fdds::DomainParticipantListener {
     if (config.interface.empty()) {
       builtin.initialPeersList.push_back(udp_locator("127.0.0.1"));
     } else {
-      // On a named interface, discovery also uses the standard SPDP multicast group.
-      const rtps::Locator_t multicast = udp_locator("239.255.0.1");
+      // On a named interface, discovery also uses the standard SPDP multicast group, on its
+      // well-known port (7400 + 250 * domain). With port 0 Fast DDS sends an initial peer's
+      // announcements to the unicast ports of the group address, where no participant listens:
+      // two Fast DDS participants then never found each other (Cyclone DDS announces on the
+      // right port, so either vendor found Cyclone DDS).
+      const auto& port = qos.wire_protocol().port;
+      const rtps::Locator_t multicast = udp_locator(
+          "239.255.0.1", port.portBase +
+                             port.domainIDGain * static_cast<std::uint32_t>(config.domain) +
+                             port.offsetd0);
       builtin.initialPeersList.push_back(multicast);
       builtin.metatrafficMulticastLocatorList.push_back(multicast);
     }
