@@ -13,6 +13,7 @@
 #include "amsys/util/errors.hpp"
 #include "amsys/util/logging.hpp"
 #include "amsys/util/system.hpp"
+#include "amsys/util/time.hpp"
 
 namespace amsys::services {
 
@@ -33,18 +34,10 @@ Eigen::Matrix<double, N, 1> to_vector(const std::array<double, N>& a) {
   return v;
 }
 
-// Durations and scheduled times: division keeps whole and decimal seconds exact (60 s stays
-// 60.0), so plans and schedules equal the scenario file's values bit for bit.
-inline double seconds(std::int64_t ns) {
-  return static_cast<double>(ns) / 1e9;
-}
-// Plant time of a sample, exactly as model::PlantSample::t computes it.
-inline double plant_seconds(std::int64_t ns) {
-  return static_cast<double>(ns) * 1e-9;
-}
-inline std::int64_t nanoseconds(double s) {
-  return static_cast<std::int64_t>(std::llround(s * 1e9));
-}
+// Stamps and seconds (amsys/util/time.hpp).
+using util::nanoseconds;
+using util::plant_seconds;
+using util::seconds;
 inline double wall_s() {
   return static_cast<double>(util::monotonic_ns()) * 1e-9;
 }

@@ -62,10 +62,7 @@ class System {
   Child& child(const std::string& name) { return *children_[index(name)]; }
   // Whether a service's log has a line containing TEXT.
   bool log_has(const std::string& name, const std::string& text) const {
-    std::ifstream in(logs_[index(name)]);
-    for (std::string line; std::getline(in, line);)
-      if (line.find(text) != std::string::npos) return true;
-    return false;
+    return file_has_line(logs_[index(name)], text);
   }
   // The last lines of every service's log, for a failure message.
   std::string log_tails(int lines = 8) const {

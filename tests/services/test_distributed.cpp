@@ -103,17 +103,6 @@ nlohmann::json read_json(const std::string& file) {
   return nlohmann::json::parse(in, nullptr, false);
 }
 
-bool wait_for_line(const std::string& file, const std::string& text, double timeout_s) {
-  const std::int64_t end = util::monotonic_ns() + static_cast<std::int64_t>(timeout_s * 1e9);
-  while (util::monotonic_ns() < end) {
-    std::ifstream in(file);
-    for (std::string line; std::getline(in, line);)
-      if (line.find(text) != std::string::npos) return true;
-    std::this_thread::sleep_for(50ms);
-  }
-  return false;
-}
-
 class LockstepPaperScenario : public ::testing::TestWithParam<int> {};
 
 // The 70 s paper scenario in lockstep over DDS with all five services and the recorder: every
@@ -147,7 +136,7 @@ TEST_P(LockstepPaperScenario, TruthAndRecordedMetricsAreBitIdenticalToAmsysSim) 
       {test::bin("amsys-record"), "--dds", dep.recorder, "--domain", std::to_string(domain),
        "--mode", "lockstep", "--out", dir + "/rec", "--scenario", scenario, "--profile", "tuned"},
       dir + "/record.log");
-  ASSERT_TRUE(wait_for_line(dir + "/record.log", "amsys-record: recording", 20))
+  ASSERT_TRUE(test::wait_for_line(dir + "/record.log", "amsys-record: recording", 20))
       << "the recorder did not start";
   test::Vendors vendors = dep.vendors;
   vendors.plant_args = {"--truth-readers", "2"};

@@ -18,6 +18,7 @@
 #include "amsys/record/topic_csv.hpp"
 #include "amsys/transport/transport.hpp"
 #include "amsys/util/config.hpp"
+#include "amsys/util/time.hpp"
 
 using namespace amsys;
 using namespace amsys::transport;
@@ -270,7 +271,7 @@ TEST(SimLayout, StepsLeaveInOrderEachWithItsOwnSamples) {
     ASSERT_EQ(c.rows.size(), kSteps) << sim::group_file_name(g);
     for (std::uint64_t k = 0; k < kSteps; ++k) {
       ASSERT_EQ(c.at(k, "seq"), static_cast<double>(k));
-      ASSERT_EQ(c.at(k, "t[s]"), record::plant_seconds(static_cast<std::int64_t>(k) * 1'000'000));
+      ASSERT_EQ(c.at(k, "t[s]"), util::plant_seconds(static_cast<std::int64_t>(k) * 1'000'000));
     }
   }
   const Csv truth = read_csv(d / "truth.csv");
@@ -298,7 +299,7 @@ TEST(SimLayout, StepsLeaveInOrderEachWithItsOwnSamples) {
     EXPECT_EQ(faults.at(k, "payload[kg]"), faulty ? 0.15 : 0.0) << k;
     EXPECT_EQ(truth.at(k, "payload[kg]"), faulty ? 0.15 : 0.0) << k;
     const planning::ZetaReference r =
-        plan.sample(record::plant_seconds(static_cast<std::int64_t>(k) * 1'000'000));
+        plan.sample(util::plant_seconds(static_cast<std::int64_t>(k) * 1'000'000));
     // Bit for bit: segment times cross the topic in ns and come back as the same seconds.
     EXPECT_EQ(ref.at(k, "x_r[m]"), r.position[0]) << k;
     EXPECT_EQ(ref.at(k, "theta1_r[rad]"), r.position[4]) << k;

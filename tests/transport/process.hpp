@@ -5,14 +5,35 @@
 #include <unistd.h>
 
 #include <array>
+#include <chrono>
 #include <cstdio>
+#include <fstream>
 #include <string>
+#include <thread>
 #include <vector>
 
 namespace amsys::test {
 
 inline std::string bin(const std::string& name) {
   return std::string(AMSYS_BIN_DIR) + "/" + name;
+}
+
+// Whether FILE has a line containing TEXT (a missing file has none).
+inline bool file_has_line(const std::string& file, const std::string& text) {
+  std::ifstream in(file);
+  for (std::string line; std::getline(in, line);)
+    if (line.find(text) != std::string::npos) return true;
+  return false;
+}
+
+// Waits up to TIMEOUT_S seconds until FILE (a child's log, still being written) has such a line.
+inline bool wait_for_line(const std::string& file, const std::string& text, double timeout_s) {
+  const auto end = std::chrono::steady_clock::now() + std::chrono::duration<double>(timeout_s);
+  while (!file_has_line(file, text)) {
+    if (std::chrono::steady_clock::now() >= end) return false;
+    std::this_thread::sleep_for(std::chrono::milliseconds(50));
+  }
+  return true;
 }
 
 struct CommandResult {

@@ -5,6 +5,7 @@
 
 #include "amsys/model/actuators.hpp"
 #include "amsys/model/dynamics.hpp"
+#include "amsys/util/time.hpp"
 
 namespace amsys::services {
 
@@ -109,7 +110,7 @@ bool PlantNode::on_command(const model::Vec6& u, double now_s) {
 }
 
 bool PlantNode::on_fault(const ScheduledFault& f) {
-  const double start_s = f.at_ns < 0 ? plant_.time() : static_cast<double>(f.at_ns) / 1e9;
+  const double start_s = f.at_ns < 0 ? plant_.time() : util::seconds(f.at_ns);
   if (f.actuator > 5 || f.action > 2) {
     ++refused_events_;
     return false;
@@ -120,8 +121,8 @@ bool PlantNode::on_fault(const ScheduledFault& f) {
     spec.loss = f.loss;
     spec.drag_ratio_gain = f.drag_ratio_gain;
     spec.start_s = start_s;
-    spec.ramp_s = static_cast<double>(f.ramp_ns) / 1e9;
-    spec.duration_s = static_cast<double>(f.duration_ns) / 1e9;
+    spec.ramp_s = util::seconds(f.ramp_ns);
+    spec.duration_s = util::seconds(f.duration_ns);
     try {
       plant_.inject_fault(spec);
     } catch (const std::invalid_argument&) {
@@ -150,7 +151,7 @@ bool PlantNode::on_payload(const ScheduledPayload& p) {
     ++refused_events_;
     return false;
   }
-  const double t = p.at_ns < 0 ? plant_.time() : static_cast<double>(p.at_ns) / 1e9;
+  const double t = p.at_ns < 0 ? plant_.time() : util::seconds(p.at_ns);
   if (p.attach) {
     plant_.schedule_payload_attach(t, p.mass_kg);
   } else {

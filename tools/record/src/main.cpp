@@ -20,6 +20,7 @@
 #include "amsys/util/logging.hpp"
 #include "amsys/util/signals.hpp"
 #include "amsys/util/system.hpp"
+#include "amsys/util/time.hpp"
 
 namespace {
 
@@ -126,8 +127,8 @@ int main(int argc, char** argv) {
     std::optional<planning::Scenario> scenario;
     if (!scenario_file.empty()) scenario = planning::load_scenario(scenario_file);
     if (scenario) {
-      config.control_period = std::chrono::nanoseconds(
-          static_cast<std::int64_t>(std::llround(scenario->control_period_s() * 1e9)));
+      config.control_period =
+          std::chrono::nanoseconds(util::nanoseconds(scenario->control_period_s()));
     }
     if (vehicle_file.empty()) {
       const std::string def = model::default_vehicle_file(argv[0]);

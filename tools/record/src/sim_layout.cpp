@@ -6,6 +6,7 @@
 #include "amsys/model/kinematics.hpp"
 #include "amsys/planning/kinematics.hpp"
 #include "amsys/transport/trajectory_message.hpp"
+#include "amsys/util/time.hpp"
 
 namespace amsys::record {
 
@@ -232,7 +233,7 @@ void SimLayoutWriter::emit_next() {
   const msg::Truth& tr = s.truth;
   sim::StepRecord& r = record_;
   r.seq = k;
-  r.t_s = plant_seconds(tr.stamp_ns);
+  r.t_s = util::plant_seconds(tr.stamp_ns);
   r.q = vec<8>(tr.q);
   r.qd = vec<8>(tr.qd);
   r.ee_position = vec<3>(tr.ee_position);

@@ -3,29 +3,22 @@
 // controller and the recorder share. Header-only: its users link amsys_planning and
 // amsys_transport; the transport library itself stays free of the planning code.
 //
-// Times travel as integer nanoseconds (llround(s * 1e9)) and come back by division (ns / 1e9),
-// so whole and decimal seconds of a scenario file come back bit for bit (60 s stays 60.0).
+// Times travel as integer nanoseconds and come back by division (amsys/util/time.hpp), so whole
+// and decimal seconds of a scenario file come back bit for bit (60 s stays 60.0).
 
-#include <cmath>
 #include <cstdint>
 
 #include "amsys/planning/trajectory.hpp"
 #include "amsys/transport/messages.hpp"
+#include "amsys/util/time.hpp"
 
 namespace amsys::transport {
-
-inline std::int64_t segment_ns(double s) {
-  return static_cast<std::int64_t>(std::llround(s * 1e9));
-}
-inline double segment_seconds(std::int64_t ns) {
-  return static_cast<double>(ns) / 1e9;
-}
 
 // The segment's own fields (times, boundary states); the plan fields (plan_id, segment_id,
 // segment_count) and seq/stamp_ns are the caller's.
 inline void fill_segment(msg::TrajectorySegment& out, const planning::TrajectorySegment& s) {
-  out.t0_ns = segment_ns(s.t0_s);
-  out.duration_ns = segment_ns(s.duration_s);
+  out.t0_ns = util::nanoseconds(s.t0_s);
+  out.duration_ns = util::nanoseconds(s.duration_s);
   for (int i = 0; i < 6; ++i) {
     const auto k = static_cast<std::size_t>(i);
     out.p0[k] = s.p0[i];
@@ -39,8 +32,8 @@ inline void fill_segment(msg::TrajectorySegment& out, const planning::Trajectory
 
 inline planning::TrajectorySegment segment_from_message(const msg::TrajectorySegment& m) {
   planning::TrajectorySegment s;
-  s.t0_s = segment_seconds(m.t0_ns);
-  s.duration_s = segment_seconds(m.duration_ns);
+  s.t0_s = util::seconds(m.t0_ns);
+  s.duration_s = util::seconds(m.duration_ns);
   for (int i = 0; i < 6; ++i) {
     const auto k = static_cast<std::size_t>(i);
     s.p0[i] = m.p0[k];

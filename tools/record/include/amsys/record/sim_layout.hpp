@@ -141,10 +141,4 @@ class SimLayoutWriter {
   SimLayoutCounts counts_;
 };
 
-// Plant time of a sample's stamp in seconds, as model::PlantSample::t computes it (and the
-// controller service, so the reference is sampled at the same instant).
-inline double plant_seconds(std::int64_t stamp_ns) {
-  return static_cast<double>(stamp_ns) * 1e-9;
-}
-
 }  // namespace amsys::record
