@@ -7,6 +7,7 @@
 
 #include "amsys/planning/scenario.hpp"
 #include "amsys/util/errors.hpp"
+#include "amsys/util/time.hpp"
 
 namespace amsys::fault {
 
@@ -56,7 +57,7 @@ std::int64_t parse_seconds_ns(std::string_view text, std::string_view flag) {
     throw UsageError(std::string(flag) + ": must be below " + fixed(kMaxSeconds, 0) + " s, got " +
                      std::string(text));
   }
-  return std::llround(s * 1e9);
+  return util::nanoseconds(s);
 }
 
 int parse_actuator(std::string_view name) {

@@ -4,11 +4,13 @@
 #include <stdexcept>
 #include <string>
 
+#include "amsys/util/time.hpp"
+
 namespace amsys::model {
 namespace {
 
 std::int64_t to_ns(double t_s) {
-  return std::llround(t_s * 1e9);
+  return util::nanoseconds(t_s);
 }
 
 Vec8 noise_or(const std::optional<Vec8>& value, const Vec8& fallback) {
@@ -113,7 +115,7 @@ const PlantSample& PlantCore::step(const Vec6& u_command, double dt) {
     const std::int64_t sub_ns = start_ns + (dt_ns * k) / n;
     apply_events(sub_ns);
     // Faults and payload are held over one integration step (zero-order hold, like u).
-    const ActuatorGains gains = faults_.gains_at(static_cast<double>(sub_ns) * 1e-9);
+    const ActuatorGains gains = faults_.gains_at(util::plant_seconds(sub_ns));
     const Vec8 tau = input_matrix(params_, q_, gains) * u;
     const bool payload = payload_;
     auto accel = [&](const Vec8& q, const Vec8& qd, const Vec8& tau_q) {

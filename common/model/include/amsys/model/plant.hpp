@@ -10,6 +10,7 @@
 #include "amsys/model/params.hpp"
 #include "amsys/model/sensors.hpp"
 #include "amsys/model/types.hpp"
+#include "amsys/util/time.hpp"
 
 namespace amsys::model {
 
@@ -73,7 +74,7 @@ class PlantCore {
   bool payload_attached() const { return payload_; }
   double payload_mass() const { return params_.payload_mass; }
 
-  double time() const { return static_cast<double>(time_ns_) * 1e-9; }
+  double time() const { return util::plant_seconds(time_ns_); }
   std::int64_t time_ns() const { return time_ns_; }
   const VehicleParams& params() const { return params_; }
   const PlantOptions& options() const { return options_; }

@@ -1,6 +1,7 @@
 #pragma once
-// Times on the wire are integer nanoseconds; these are the project's only conversions to and from
-// seconds, so that every service, tool and library converts a stamp the same way, bit for bit.
+// Times on the wire are integer nanoseconds; the services, tools and transport convert them to and
+// from seconds only here, so that all of them and the model's own clock (model::PlantCore) do it
+// the same way, bit for bit.
 #include <cmath>
 #include <cstdint>
 
