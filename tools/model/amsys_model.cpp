@@ -122,7 +122,8 @@ int main(int argc, char** argv) {
   std::string config;
   app.add_option("--config", config,
                  "vehicle parameter file (default: deploy/config/vehicle.yaml beside the build, "
-                 "else relative to the working directory)");
+                 "else in the checkout it was built from, else relative to the working "
+                 "directory)");
   amsys::util::add_log_option(app, common);
 
   CLI::App* eval = app.add_subcommand(

@@ -181,16 +181,7 @@ std::vector<std::string> list_controller_profiles(const std::string& yaml_path) 
 }
 
 std::string default_controller_file(const std::string& executable_path) {
-  namespace fs = std::filesystem;
-  std::error_code ec;
-  if (!executable_path.empty()) {
-    fs::path exe = fs::weakly_canonical(fs::path(executable_path), ec);
-    if (ec) exe = fs::path(executable_path);
-    const fs::path beside =
-        exe.parent_path() / ".." / ".." / "deploy" / "config" / "controller.yaml";
-    if (fs::exists(beside, ec)) return beside.lexically_normal().string();
-  }
-  return (fs::path("deploy") / "config" / "controller.yaml").string();
+  return util::shipped_file(executable_path, "deploy/config/controller.yaml");
 }
 
 }  // namespace amsys::control

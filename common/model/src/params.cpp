@@ -261,15 +261,7 @@ double total_mass(const VehicleParams& p, bool payload) {
 }
 
 std::string default_vehicle_file(const std::string& executable_path) {
-  namespace fs = std::filesystem;
-  std::error_code ec;
-  if (!executable_path.empty()) {
-    fs::path exe = fs::weakly_canonical(fs::path(executable_path), ec);
-    if (ec) exe = fs::path(executable_path);
-    const fs::path beside = exe.parent_path() / ".." / ".." / "deploy" / "config" / "vehicle.yaml";
-    if (fs::exists(beside, ec)) return beside.lexically_normal().string();
-  }
-  return (fs::path("deploy") / "config" / "vehicle.yaml").string();
+  return util::shipped_file(executable_path, "deploy/config/vehicle.yaml");
 }
 
 }  // namespace amsys::model

@@ -1,6 +1,7 @@
 #include "amsys/util/config.hpp"
 
 #include <cmath>
+#include <filesystem>
 #include <fstream>
 
 namespace amsys::util {
@@ -161,6 +162,20 @@ void ConfigNode::only_keys(const std::vector<std::string>& allowed) const {
     for (const std::string& a : allowed) ok = ok || (a == k);
     if (!ok) fail(k, "unknown key");
   }
+}
+
+std::string shipped_file(const std::string& executable_path, const std::string& relative) {
+  namespace fs = std::filesystem;
+  std::error_code ec;
+  if (!executable_path.empty()) {
+    fs::path exe = fs::weakly_canonical(fs::path(executable_path), ec);
+    if (ec) exe = fs::path(executable_path);
+    const fs::path beside = exe.parent_path() / ".." / ".." / relative;
+    if (fs::exists(beside, ec)) return beside.lexically_normal().string();
+  }
+  const fs::path source = fs::path(AMSYS_SOURCE_DIR) / relative;
+  if (fs::exists(source, ec)) return source.string();
+  return relative;
 }
 
 }  // namespace amsys::util

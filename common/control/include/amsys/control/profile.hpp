@@ -73,8 +73,7 @@ ControllerProfile parse_controller_profile(const std::string& yaml_text, const s
                                            const std::string& name);
 std::vector<std::string> list_controller_profiles(const std::string& yaml_path);
 
-// <exe_dir>/../../deploy/config/controller.yaml if it exists, else
-// ./deploy/config/controller.yaml.
+// The default controller profiles file: the shipped deploy/config/controller.yaml (util::shipped_file).
 std::string default_controller_file(const std::string& executable_path);
 
 }  // namespace amsys::control

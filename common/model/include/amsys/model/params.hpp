@@ -83,8 +83,7 @@ void finalize_vehicle_params(VehicleParams& params);
 // m_0 + m_1 + m_2 (+ payload).
 double total_mass(const VehicleParams& params, bool payload);
 
-// The default vehicle file: <exe_dir>/../../deploy/config/vehicle.yaml if it exists, else
-// ./deploy/config/vehicle.yaml (relative to the working directory).
+// The default vehicle file: the shipped deploy/config/vehicle.yaml (util::shipped_file).
 std::string default_vehicle_file(const std::string& executable_path);
 
 }  // namespace amsys::model

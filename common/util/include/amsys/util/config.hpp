@@ -66,4 +66,10 @@ class ConfigNode {
   std::string path_;
 };
 
+// Where a file the project ships (RELATIVE to the checkout, e.g. "deploy/config/vehicle.yaml")
+// is found by default: beside the build the executable is in (<exe_dir>/../../RELATIVE, so a
+// checkout moved with its build still works), else in the checkout this library was built from,
+// else RELATIVE to the working directory (returned even if missing, for the error to name it).
+std::string shipped_file(const std::string& executable_path, const std::string& relative);
+
 }  // namespace amsys::util
