@@ -23,6 +23,17 @@ if(AMSYS_SANITIZE)
   add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
   add_link_options(-fsanitize=address,undefined)
 endif()
+# RelWithDebInfo with line tables only (-g1): backtraces, profiles and sanitizer reports still
+# name file and line, and the build is much faster (control/src/linalg.cpp: 54 s at -O2 -g, 41 s
+# at -O2 -g1; sanitized 251 s at -O2 -g, 109 s at -O1 -g1). Sanitized code at -O1, as the
+# sanitizers recommend. A value given on the command line is kept; Debug has full debug info.
+if(CMAKE_CXX_FLAGS_RELWITHDEBINFO STREQUAL "-O2 -g -DNDEBUG")
+  if(AMSYS_SANITIZE)
+    set(CMAKE_CXX_FLAGS_RELWITHDEBINFO "-O1 -g1 -DNDEBUG")
+  else()
+    set(CMAKE_CXX_FLAGS_RELWITHDEBINFO "-O2 -g1 -DNDEBUG")
+  endif()
+endif()
 
 find_package(Eigen3 3.4 REQUIRED NO_MODULE)
 find_package(spdlog REQUIRED)
