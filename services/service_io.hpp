@@ -56,15 +56,21 @@ bool all_finite(const std::array<double, N>& a) {
   return true;
 }
 
-// Counts refused samples of one kind and logs the first, then every 100th, so a flood of bad
-// samples cannot flood the log.
+// The rule for warnings that can repeat at the control rate: the first and every 100th occurrence
+// are logged (every one is counted and reported elsewhere), so that a burst does not flood the log.
+constexpr bool worth_logging(std::uint64_t occurrences) {
+  return occurrences == 1 || occurrences % 100 == 0;
+}
+
+// Counts refused samples of one kind and logs them by worth_logging(), so a flood of bad samples
+// cannot flood the log.
 class RefusalCounter {
  public:
   explicit RefusalCounter(std::string what) : what_(std::move(what)) {}
   template <class... Args>
   void refuse(spdlog::format_string_t<Args...> reason, Args&&... args) {
     ++count_;
-    if (count_ == 1 || count_ % 100 == 0) {
+    if (worth_logging(count_)) {
       spdlog::warn("refused {}: {} (refused so far: {})", what_,
                    fmt::format(reason, std::forward<Args>(args)...), count_);
     }

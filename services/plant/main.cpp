@@ -231,7 +231,7 @@ int main(int argc, char** argv) {
             !(truth_writer->wait_for_acks(kAckTimeout) &&
               meas_writer->wait_for_acks(kAckTimeout))) {
           ++ack_timeouts;
-          if (ack_timeouts == 1 || ack_timeouts % 100 == 0) {
+          if (worth_logging(ack_timeouts)) {
             spdlog::warn("lockstep: a reader did not acknowledge within {} s (times so far: {})",
                          std::chrono::duration<double>(kAckTimeout).count(), ack_timeouts);
           }
@@ -273,7 +273,7 @@ int main(int argc, char** argv) {
           const FailsafeMode mode = node.failsafe_mode();
           const std::uint64_t holds = node.missed_deadlines();
           if (mode == FailsafeMode::holding) {
-            hold_logged = holds == 1 || holds % 100 == 0;
+            hold_logged = worth_logging(holds);
             if (hold_logged) {
               spdlog::warn(
                   "command deadline missed at t={:.3f} s: holding the last valid command (holds "
