@@ -24,7 +24,7 @@ if(AMSYS_SANITIZE)
   add_link_options(-fsanitize=address,undefined)
 endif()
 # RelWithDebInfo with line tables only (-g1): backtraces, profiles and sanitizer reports still
-# name file and line, and the build is much faster (control/src/linalg.cpp: 54 s at -O2 -g, 41 s
+# name file and line, and the build is much faster (linalg/src/linalg.cpp: 54 s at -O2 -g, 41 s
 # at -O2 -g1; sanitized 251 s at -O2 -g, 109 s at -O1 -g1). Sanitized code at -O1, as the
 # sanitizers recommend. A value given on the command line is kept; Debug has full debug info.
 if(CMAKE_CXX_FLAGS_RELWITHDEBINFO STREQUAL "-O2 -g -DNDEBUG")
@@ -77,6 +77,7 @@ add_custom_target(amsys_unit_tests)
 foreach(dir
     idl
     common/util
+    common/linalg
     common/model
     common/control
     common/estimation

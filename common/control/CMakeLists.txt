@@ -2,7 +2,6 @@
 # reference (eq. 16), allocation (eq. 17), profiles and the Controller that runs them all per step.
 # No DDS; the controller service and amsys-sim both use it.
 add_library(amsys_control
-  src/linalg.cpp
   src/laguerre_mpc.cpp
   src/hildreth.cpp
   src/disturbance_observer.cpp
@@ -12,7 +11,8 @@ add_library(amsys_control
   src/analysis.cpp)
 target_include_directories(amsys_control PUBLIC include)
 target_compile_options(amsys_control PRIVATE ${AMSYS_WARNINGS})
-target_link_libraries(amsys_control PUBLIC Eigen3::Eigen amsys_model amsys_estimation amsys_util)
+target_link_libraries(amsys_control PUBLIC Eigen3::Eigen amsys_linalg amsys_model amsys_estimation
+  amsys_util)
 
 # amsys-design: the design of a profile as JSON (source in tools/design).
 add_executable(amsys-design ${PROJECT_SOURCE_DIR}/tools/design/amsys_design.cpp)

@@ -3,4 +3,4 @@
 add_library(amsys_estimation src/estimator.cpp)
 target_include_directories(amsys_estimation PUBLIC include)
 target_compile_options(amsys_estimation PRIVATE ${AMSYS_WARNINGS})
-target_link_libraries(amsys_estimation PUBLIC Eigen3::Eigen amsys_model)
+target_link_libraries(amsys_estimation PUBLIC Eigen3::Eigen amsys_model PRIVATE amsys_linalg)

@@ -9,7 +9,7 @@ target_compile_definitions(test_planning PRIVATE AMSYS_SOURCE_DIR="${PROJECT_SOU
 
 # Controller core and estimators (common/control, common/estimation).
 amsys_add_gtest(test_control_core LABEL control
-  SOURCES test_control_laguerre.cpp test_control_hildreth.cpp test_control_dob.cpp
+  SOURCES test_control_laguerre.cpp test_control_hildreth.cpp test_control_dob.cpp test_linalg.cpp
   LIBS amsys_control TIMEOUT 120)
 amsys_add_gtest(test_estimation LABEL control
   SOURCES test_estimation_estimators.cpp LIBS amsys_estimation TIMEOUT 60)

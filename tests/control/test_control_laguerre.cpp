@@ -8,7 +8,7 @@
 #include <vector>
 
 #include "amsys/control/laguerre_mpc.hpp"
-#include "amsys/control/linalg.hpp"
+#include "amsys/linalg/linalg.hpp"
 
 using namespace amsys::control;
 
@@ -45,7 +45,8 @@ TEST(LaguerreBasis, LyapunovIdentityHoldsWithIdentityForAnyPoleAndLength) {
       const Eigen::MatrixXd residual = al + al.transpose() + l0 * l0.transpose();  // X = I
       EXPECT_LT(residual.norm(), 1e-12 * (1.0 + pole * n)) << "p=" << pole << " N=" << n;
       // ...and the Lyapunov solver finds X = I from (A_l^T)^T X + X A_l^T + L0 L0^T = 0.
-      const Eigen::MatrixXd x = solve_continuous_lyapunov(al.transpose(), l0 * l0.transpose());
+      const Eigen::MatrixXd x =
+          amsys::linalg::solve_continuous_lyapunov(al.transpose(), l0 * l0.transpose());
       EXPECT_LT((x - Eigen::MatrixXd::Identity(n, n)).norm(), 1e-10) << "p=" << pole;
     }
   }
@@ -165,7 +166,8 @@ TEST(LaguerreMpc, PredictedInputChangeRowMatchesDirectIntegration) {
   Eigen::RowVectorXd acc = Eigen::RowVectorXd::Zero(d.params.terms);
   for (int i = 0; i < steps; ++i) {
     const double s = (i + 0.5) * h;
-    acc += h * std::exp(d.params.alpha * s) * (matrix_exponential(d.a_l, s) * d.l0).transpose();
+    acc += h * std::exp(d.params.alpha * s) *
+           (amsys::linalg::matrix_exponential(d.a_l, s) * d.l0).transpose();
   }
   EXPECT_LT((row - acc).norm(), 1e-7 * acc.norm());
 }

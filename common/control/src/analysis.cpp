@@ -1,10 +1,10 @@
 #include "amsys/control/analysis.hpp"
 
-#include <Eigen/Eigenvalues>
 #include <algorithm>
 #include <complex>
 #include <stdexcept>
 
+#include "amsys/linalg/linalg.hpp"
 #include "amsys/model/params.hpp"
 
 namespace amsys::control {
@@ -71,8 +71,7 @@ Eigen::Matrix<double, 8, 8> cascade_matrix(const ControllerDesign& design, int p
 }
 
 Eigen::VectorXcd sorted_eigenvalues(const Eigen::MatrixXd& m) {
-  Eigen::EigenSolver<Eigen::MatrixXd> es(m, false);
-  Eigen::VectorXcd ev = es.eigenvalues();
+  Eigen::VectorXcd ev = linalg::eigenvalues(m);
   std::sort(ev.data(), ev.data() + ev.size(),
             [](const std::complex<double>& x, const std::complex<double>& y) {
               if (x.real() != y.real()) return x.real() > y.real();  // least stable first

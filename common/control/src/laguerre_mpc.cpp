@@ -1,12 +1,11 @@
 #include "amsys/control/laguerre_mpc.hpp"
 
 #include <Eigen/Dense>
-#include <Eigen/Eigenvalues>
 #include <cmath>
 #include <stdexcept>
 #include <string>
 
-#include "amsys/control/linalg.hpp"
+#include "amsys/linalg/linalg.hpp"
 
 namespace amsys::control {
 
@@ -61,8 +60,8 @@ OmegaPsi omega_psi_lyapunov(const LaguerreParams& p, const Eigen::Matrix3d& q_al
   Eigen::MatrixXd w = Eigen::MatrixXd::Zero(n + nl, n + nl);
   w.topLeftCorner(n, n) = q_alpha;
   w.bottomRightCorner(nl, nl) = l0 * l0.transpose();  // R = 1
-  const Eigen::MatrixXd x_inf = solve_continuous_lyapunov(f, w);
-  const Eigen::MatrixXd e = matrix_exponential(f, p.horizon_s);
+  const Eigen::MatrixXd x_inf = linalg::solve_continuous_lyapunov(f, w);
+  const Eigen::MatrixXd e = linalg::matrix_exponential(f, p.horizon_s);
   Eigen::MatrixXd x = x_inf - e.transpose() * x_inf * e;
   x = 0.5 * (x + x.transpose());
   OmegaPsi out;
@@ -84,9 +83,9 @@ OmegaPsi omega_psi_quadrature(const LaguerreParams& p, const Eigen::Matrix3d& q_
   if (steps % 2 != 0) ++steps;  // Simpson needs an even number of intervals
   const double h = p.horizon_s / static_cast<double>(steps);
 
-  const Eigen::MatrixXd e_a_h = matrix_exponential(a, h);
-  const Eigen::MatrixXd e_l_h = matrix_exponential(a_l.transpose(), h);  // e^{A_l^T h}
-  const Eigen::RowVectorXd l_h = l0.transpose() * e_l_h;                 // L(h)^T
+  const Eigen::MatrixXd e_a_h = linalg::matrix_exponential(a, h);
+  const Eigen::MatrixXd e_l_h = linalg::matrix_exponential(a_l.transpose(), h);  // e^{A_l^T h}
+  const Eigen::RowVectorXd l_h = l0.transpose() * e_l_h;                         // L(h)^T
 
   // φ(h)^T solves A X - X A_l^T = -B L(h)^T + e^{Ah} B L(0)^T; A_l^T is upper triangular, so
   // column k: (A + pI) X_k = Y_k - 2p Σ_{j<k} X_j. Singular when α = p: then take the exact
@@ -106,7 +105,7 @@ OmegaPsi omega_psi_quadrature(const LaguerreParams& p, const Eigen::Matrix3d& q_
     f.topLeftCorner(3, 3) = a;
     f.topRightCorner(3, nl) = b * l0.transpose();
     f.bottomRightCorner(nl, nl) = a_l.transpose();
-    phi_h = matrix_exponential(f, h).topRightCorner(3, nl);
+    phi_h = linalg::matrix_exponential(f, h).topRightCorner(3, nl);
   }
 
   Eigen::MatrixXd phi_t = Eigen::MatrixXd::Zero(3, nl);     // φ(τ)^T
@@ -133,8 +132,7 @@ OmegaPsi omega_psi_quadrature(const LaguerreParams& p, const Eigen::Matrix3d& q_
 
 namespace {
 Eigen::Vector3cd eigenvalues_of(const Eigen::Matrix3d& m) {
-  Eigen::EigenSolver<Eigen::Matrix3d> es(m, false);
-  Eigen::Vector3cd ev = es.eigenvalues();
+  Eigen::Vector3cd ev = linalg::eigenvalues(m);
   // Sorted by real part, then imaginary part, so that printed and compared values are stable.
   std::sort(ev.data(), ev.data() + 3,
             [](const std::complex<double>& x, const std::complex<double>& y) {
@@ -154,7 +152,7 @@ LaguerreMpcDesign design_laguerre_mpc(const LaguerreParams& p, OmegaPsiMethod me
   const Eigen::Matrix3d q = m.c.transpose() * m.c;                            // Q = C^T C
   const Eigen::Matrix<double, 1, 1> r = Eigen::Matrix<double, 1, 1>::Ones();  // R = 1
   const Eigen::Matrix3d a_beta = m.a + p.beta * Eigen::Matrix3d::Identity();
-  d.riccati = solve_care(a_beta, m.b, q, r);
+  d.riccati = linalg::solve_care(a_beta, m.b, q, r);
   d.k_lqr = m.b.transpose() * d.riccati;
   d.a_alpha = m.a - p.alpha * Eigen::Matrix3d::Identity();
   // §6.5: P also solves the CARE of (A - αI, Q + 2(α + β)P), so the weighted design keeps the
@@ -176,7 +174,7 @@ LaguerreMpcDesign design_laguerre_mpc(const LaguerreParams& p, OmegaPsiMethod me
 Eigen::RowVectorXd predicted_input_change_row(const LaguerreMpcDesign& d, double tau_s) {
   const int nl = d.params.terms;
   const Eigen::MatrixXd mm = d.a_l.transpose() + d.params.alpha * Eigen::MatrixXd::Identity(nl, nl);
-  return d.l0.transpose() * integral_of_exponential(mm, tau_s);
+  return d.l0.transpose() * linalg::integral_of_exponential(mm, tau_s);
 }
 
 }  // namespace amsys::control

@@ -1,11 +1,12 @@
 #include "amsys/estimation/estimator.hpp"
 
 #include <Eigen/Dense>
-#include <Eigen/Eigenvalues>
 #include <algorithm>
 #include <cmath>
 #include <stdexcept>
 #include <unsupported/Eigen/MatrixFunctions>
+
+#include "amsys/linalg/linalg.hpp"
 
 namespace amsys::estimation {
 
@@ -91,9 +92,9 @@ KalmanAxis design_kalman_axis(double inertia, double accel_noise, double disturb
   k.process_covariance = qd;
   k.measurement_variance = r;
   const Eigen::Matrix3d err = (Eigen::Matrix3d::Identity() - gain * h) * k.phi;
-  Eigen::EigenSolver<Eigen::Matrix3d> es(err, false);
+  const Eigen::VectorXcd poles = linalg::eigenvalues(err);
   for (int i = 0; i < 3; ++i) {
-    const std::complex<double> z = es.eigenvalues()(i);
+    const std::complex<double> z = poles(i);
     k.error_poles_s[static_cast<std::size_t>(i)] = std::log(z) / period_s;
     k.error_pole_magnitudes[static_cast<std::size_t>(i)] = std::abs(z);
   }

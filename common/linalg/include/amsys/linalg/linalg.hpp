@@ -2,9 +2,10 @@
 
 #include <Eigen/Core>
 
-// Offline linear algebra for the controller design (CONTROL.md §6.4-§6.5). These run once when a
-// profile is loaded, never in the control loop, so they use dynamic-size matrices.
-namespace amsys::control {
+// Offline linear algebra for the controller design (CONTROL.md §6.4-§6.5) and the estimator's
+// gains. These run once when a profile is loaded, never in the control loop, so they use
+// dynamic-size matrices (one instantiation of each Eigen solver for the whole project).
+namespace amsys::linalg {
 
 // Solves the continuous Lyapunov equation F^T X + X F + W = 0 by its Kronecker form
 // (I ⊗ F^T + F^T ⊗ I) vec X = -vec W (CONTROL.md §6.4 (a)). Needs F Hurwitz for X to be the
@@ -24,4 +25,8 @@ Eigen::MatrixXd integral_of_exponential(const Eigen::MatrixXd& m, double t);
 // e^{M t} (scaling and squaring Padé, Eigen's MatrixFunctions).
 Eigen::MatrixXd matrix_exponential(const Eigen::MatrixXd& m, double t);
 
-}  // namespace amsys::control
+// Eigenvalues of the square matrix M, in the order of Eigen's real Schur form (no sorting).
+// Throws std::runtime_error if the decomposition does not converge.
+Eigen::VectorXcd eigenvalues(const Eigen::MatrixXd& m);
+
+}  // namespace amsys::linalg

@@ -1,4 +1,4 @@
-#include "amsys/control/linalg.hpp"
+#include "amsys/linalg/linalg.hpp"
 
 #include <Eigen/Dense>
 #include <Eigen/Eigenvalues>
@@ -6,7 +6,7 @@
 #include <unsupported/Eigen/KroneckerProduct>
 #include <unsupported/Eigen/MatrixFunctions>
 
-namespace amsys::control {
+namespace amsys::linalg {
 
 Eigen::MatrixXd solve_continuous_lyapunov(const Eigen::MatrixXd& f, const Eigen::MatrixXd& w) {
   const Eigen::Index n = f.rows();
@@ -94,4 +94,11 @@ Eigen::MatrixXd matrix_exponential(const Eigen::MatrixXd& m, double t) {
   return mt.exp();
 }
 
-}  // namespace amsys::control
+Eigen::VectorXcd eigenvalues(const Eigen::MatrixXd& m) {
+  if (m.rows() != m.cols()) throw std::invalid_argument("eigenvalues: M must be square");
+  Eigen::EigenSolver<Eigen::MatrixXd> es(m, false);
+  if (es.info() != Eigen::Success) throw std::runtime_error("eigenvalues: decomposition failed");
+  return es.eigenvalues();
+}
+
+}  // namespace amsys::linalg
