@@ -50,10 +50,12 @@ find_package(Threads REQUIRED)
 enable_testing()
 include(GoogleTest)
 
-# amsys_add_gtest(NAME LABEL label SOURCES ... LIBS ...): one GoogleTest program whose test cases
-# become separate ctest tests carrying `label` (ctest -L label).
+# amsys_add_gtest(NAME LABEL label [SERIAL] [TIMEOUT s] [COST n] SOURCES ... LIBS ...): one
+# GoogleTest program whose test cases become separate ctest tests carrying `label` (ctest -L
+# label). SERIAL: each case runs alone (timing-sensitive). COST: ctest starts higher costs first,
+# so long cases do not end up as the tail of a parallel run.
 function(amsys_add_gtest name)
-  cmake_parse_arguments(ARG "SERIAL" "LABEL;TIMEOUT" "SOURCES;LIBS" ${ARGN})
+  cmake_parse_arguments(ARG "SERIAL" "LABEL;TIMEOUT;COST" "SOURCES;LIBS" ${ARGN})
   add_executable(${name} ${ARG_SOURCES})
   target_compile_options(${name} PRIVATE ${AMSYS_WARNINGS})
   target_link_libraries(${name} PRIVATE ${ARG_LIBS} GTest::gtest_main Threads::Threads)
@@ -64,6 +66,9 @@ function(amsys_add_gtest name)
   set(props LABELS ${ARG_LABEL} TIMEOUT ${ARG_TIMEOUT})
   if(ARG_SERIAL)
     list(APPEND props RUN_SERIAL TRUE)
+  endif()
+  if(ARG_COST)
+    list(APPEND props COST ${ARG_COST})
   endif()
   gtest_discover_tests(${name} DISCOVERY_TIMEOUT 120 PROPERTIES ${props})
   # The unit-test labels also run under the sanitizers in CI: one target builds just those.

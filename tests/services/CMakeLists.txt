@@ -25,7 +25,9 @@ endif()
 
 # --- the five services over DDS (domains 200-215) ---
 set(services_system_defs AMSYS_BIN_DIR="${CMAKE_BINARY_DIR}/bin" AMSYS_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
-amsys_add_gtest(test_services_distributed LABEL services SERIAL TIMEOUT 400
+# The lockstep paper runs (about a minute each) are paced by the loop's own messages, not by the
+# clock, so they share the cores with other tests: they start first and run beside the rest.
+amsys_add_gtest(test_services_distributed LABEL services TIMEOUT 400 COST 1000
   SOURCES test_distributed.cpp LIBS amsys_transport nlohmann_json::nlohmann_json)
 target_compile_definitions(test_services_distributed PRIVATE ${services_system_defs})
 add_dependencies(test_services_distributed amsys-plant amsys-estimator amsys-planner
