@@ -50,12 +50,14 @@ find_package(Threads REQUIRED)
 enable_testing()
 include(GoogleTest)
 
-# amsys_add_gtest(NAME LABEL label [SERIAL] [TIMEOUT s] [COST n] SOURCES ... LIBS ...): one
-# GoogleTest program whose test cases become separate ctest tests carrying `label` (ctest -L
-# label). SERIAL: each case runs alone (timing-sensitive). COST: ctest starts higher costs first,
-# so long cases do not end up as the tail of a parallel run.
+# amsys_add_gtest(NAME LABEL label [SERIAL] [TOOL] [TIMEOUT s] [COST n] SOURCES ... LIBS ...):
+# one GoogleTest program whose test cases become separate ctest tests carrying `label` (ctest -L
+# label). SERIAL: each case runs alone (timing-sensitive). TOOL: the cases run a command-line
+# program and check its output; the program is left out of the sanitized build (amsys_unit_tests;
+# the library code it reaches is unit-tested there). COST: ctest starts higher costs first, so
+# long cases do not end up as the tail of a parallel run.
 function(amsys_add_gtest name)
-  cmake_parse_arguments(ARG "SERIAL" "LABEL;TIMEOUT;COST" "SOURCES;LIBS" ${ARGN})
+  cmake_parse_arguments(ARG "SERIAL;TOOL" "LABEL;TIMEOUT;COST" "SOURCES;LIBS" ${ARGN})
   add_executable(${name} ${ARG_SOURCES})
   target_compile_options(${name} PRIVATE ${AMSYS_WARNINGS})
   target_link_libraries(${name} PRIVATE ${ARG_LIBS} GTest::gtest_main Threads::Threads)
@@ -72,7 +74,7 @@ function(amsys_add_gtest name)
   endif()
   gtest_discover_tests(${name} DISCOVERY_TIMEOUT 120 PROPERTIES ${props})
   # The unit-test labels also run under the sanitizers in CI: one target builds just those.
-  if(ARG_LABEL MATCHES "^(model|control|util)$")
+  if(ARG_LABEL MATCHES "^(model|control|util)$" AND NOT ARG_TOOL)
     add_dependencies(amsys_unit_tests ${name})
   endif()
 endfunction()

@@ -1,6 +1,7 @@
 #!/usr/bin/env bash
 # Runs the whole test suite: set-up (packages + build), then ctest. Exit code = the suite's.
-# With CI set, the unit-test labels (model, control) run a second time under ASan + UBSan.
+# With CI set, the unit-test labels (model, control, util) run a second time under ASan + UBSan,
+# but for the tests of command-line tools (TOOL in amsys_add_gtest), which are not built there.
 #   tests/run.sh                 everything, in build/
 #   tests/run.sh -L model        ctest arguments are passed through
 set -euo pipefail

@@ -21,7 +21,7 @@ amsys_add_gtest(test_control_no_allocation LABEL control
   SOURCES test_control_no_allocation.cpp LIBS amsys_control TIMEOUT 60)
 target_compile_definitions(test_control_no_allocation PRIVATE
   AMSYS_CONTROLLER_YAML="${PROJECT_SOURCE_DIR}/deploy/config/controller.yaml")
-amsys_add_gtest(test_control_design_tool LABEL control
+amsys_add_gtest(test_control_design_tool LABEL control TOOL
   SOURCES test_control_design_tool.cpp LIBS nlohmann_json::nlohmann_json TIMEOUT 60)
 target_compile_definitions(test_control_design_tool PRIVATE
   AMSYS_DESIGN_BINARY="$<TARGET_FILE:amsys-design>"
@@ -31,7 +31,7 @@ add_dependencies(test_control_design_tool amsys-design)
 # amsys-sim's CSV layout, CSV writer and metrics (tools/sim, common/util/csv).
 amsys_add_gtest(test_sim_signals LABEL control SOURCES test_sim_signals.cpp
   LIBS amsys_sim_signals TIMEOUT 60)
-amsys_add_gtest(test_sim_report LABEL control SOURCES test_sim_report.cpp
+amsys_add_gtest(test_sim_report LABEL control TOOL SOURCES test_sim_report.cpp
   LIBS amsys_sim_signals TIMEOUT 120)
 target_compile_definitions(test_sim_report PRIVATE AMSYS_REPORT="${CMAKE_BINARY_DIR}/bin/amsys-report")
 
@@ -40,7 +40,7 @@ if(TARGET amsys_sim)
   amsys_add_gtest(test_sim_closed_loop LABEL control SOURCES test_sim_closed_loop.cpp
     LIBS amsys_sim TIMEOUT 300)
   target_compile_definitions(test_sim_closed_loop PRIVATE AMSYS_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
-  amsys_add_gtest(test_sim_tool LABEL control SOURCES test_sim_tool.cpp TIMEOUT 300)
+  amsys_add_gtest(test_sim_tool LABEL control TOOL SOURCES test_sim_tool.cpp TIMEOUT 300)
   target_compile_definitions(test_sim_tool PRIVATE AMSYS_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
     AMSYS_SIM_BINARY="$<TARGET_FILE:amsys-sim>")
   add_dependencies(test_sim_tool amsys-sim)

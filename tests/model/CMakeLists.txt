@@ -11,7 +11,7 @@ amsys_add_gtest(test_model_plant LABEL model SOURCES test_plant.cpp LIBS amsys_m
   TIMEOUT 120)
 amsys_add_gtest(test_model_no_allocation LABEL model SOURCES test_no_allocation.cpp
   LIBS amsys_model TIMEOUT 60)
-amsys_add_gtest(test_model_tool LABEL model SOURCES test_model_tool.cpp
+amsys_add_gtest(test_model_tool LABEL model TOOL SOURCES test_model_tool.cpp
   LIBS amsys_model nlohmann_json::nlohmann_json TIMEOUT 60)
 add_dependencies(test_model_tool amsys-model)
 target_compile_definitions(test_model_tool PRIVATE
