@@ -1,4 +1,9 @@
 #include <gtest/gtest.h>
+#include <unistd.h>
+
+#include <filesystem>
+#include <fstream>
+#include <string>
 
 #include "amsys/util/config.hpp"
 
@@ -45,4 +50,46 @@ TEST(Config, UnknownKeyAndMissingFileAndBadYamlRefused) {
             "/nonexistent/amsys.yaml: cannot open file");
   EXPECT_NE(error_of([] { ConfigNode::load_string("a: [1, 2\n", "z.yaml"); }).find("invalid YAML"),
             std::string::npos);
+}
+
+// shipped_file(): where an executable finds the project's default config files.
+class ShippedFile : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    root_ = std::filesystem::temp_directory_path() /
+            ("amsys_shipped_file_" + std::to_string(::getpid()) + "_" +
+             ::testing::UnitTest::GetInstance()->current_test_info()->name());
+    std::filesystem::remove_all(root_);
+    std::filesystem::create_directories(root_ / "build" / "bin");
+    std::ofstream(root_ / "build" / "bin" / "amsys-tool") << "";
+  }
+  void TearDown() override { std::filesystem::remove_all(root_); }
+  std::string exe() const { return (root_ / "build" / "bin" / "amsys-tool").string(); }
+  std::filesystem::path root_;
+};
+
+TEST_F(ShippedFile, BesideTheBuildComesBeforeTheCheckout) {
+  // The checkout has deploy/config/vehicle.yaml too: the copy beside the build wins.
+  std::filesystem::create_directories(root_ / "deploy" / "config");
+  std::ofstream(root_ / "deploy" / "config" / "vehicle.yaml") << "mass: 1\n";
+  const std::string found = amsys::util::shipped_file(exe(), "deploy/config/vehicle.yaml");
+  EXPECT_TRUE(std::filesystem::equivalent(found, root_ / "deploy" / "config" / "vehicle.yaml"))
+      << found;
+}
+
+TEST_F(ShippedFile, TheCheckoutWhenNothingIsBesideTheBuild) {
+  const std::string found = amsys::util::shipped_file(exe(), "deploy/config/vehicle.yaml");
+  const std::filesystem::path checkout =
+      std::filesystem::path(AMSYS_SOURCE_DIR) / "deploy" / "config" / "vehicle.yaml";
+  ASSERT_TRUE(std::filesystem::exists(checkout));
+  EXPECT_TRUE(std::filesystem::exists(found)) << found;
+  EXPECT_TRUE(std::filesystem::equivalent(found, checkout)) << found;
+}
+
+TEST_F(ShippedFile, TheRelativePathAsGivenWhenFoundNowhere) {
+  // Returned as given, so that the error of whoever opens it names the file.
+  EXPECT_EQ(amsys::util::shipped_file(exe(), "deploy/config/no-such-file.yaml"),
+            "deploy/config/no-such-file.yaml");
+  EXPECT_EQ(amsys::util::shipped_file("", "deploy/config/no-such-file.yaml"),
+            "deploy/config/no-such-file.yaml");
 }
