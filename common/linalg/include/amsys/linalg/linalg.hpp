@@ -4,7 +4,7 @@
 
 // Offline linear algebra for the controller design (CONTROL.md §6.4-§6.5) and the estimator's
 // gains. These run once when a profile is loaded, never in the control loop, so they use
-// dynamic-size matrices (one instantiation of each Eigen solver for the whole project).
+// dynamic-size matrices; eigenvalues() is the project's one instantiation of Eigen's EigenSolver.
 namespace amsys::linalg {
 
 // Solves the continuous Lyapunov equation F^T X + X F + W = 0 by its Kronecker form
