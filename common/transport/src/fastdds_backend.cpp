@@ -146,11 +146,9 @@ class FastParticipant final : public fdds::DomainParticipantListener {
       // announcements to the unicast ports of the group address, where no participant listens:
       // two Fast DDS participants then never found each other (Cyclone DDS announces on the
       // right port, so either vendor found Cyclone DDS).
-      const auto& port = qos.wire_protocol().port;
       const rtps::Locator_t multicast = udp_locator(
-          "239.255.0.1", port.portBase +
-                             port.domainIDGain * static_cast<std::uint32_t>(config.domain) +
-                             port.offsetd0);
+          "239.255.0.1",
+          qos.wire_protocol().port.getMulticastPort(static_cast<std::uint32_t>(config.domain)));
       builtin.initialPeersList.push_back(multicast);
       builtin.metatrafficMulticastLocatorList.push_back(multicast);
     }
