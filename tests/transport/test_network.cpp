@@ -156,7 +156,7 @@ TEST_P(NamedInterface, ServicesInTwoNamespacesTalkOverTheVeth) {
                        " pub task_goal '{\"goal_id\": 42}' --wait 10 --dds " + kVendors[wi] +
                        " --dds-interface 169.254.77.2 --domain 9");
   EXPECT_EQ(pub.exit_code, 0) << pub.out;
-  EXPECT_EQ(echo.wait(), 0) << "nothing received across the veth";
+  EXPECT_EQ(echo.wait(), 0) << "nothing received across the veth; the publisher said:\n" << pub.out;
   std::ifstream in(out);
   std::string line;
   std::getline(in, line);

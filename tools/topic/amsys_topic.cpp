@@ -17,7 +17,6 @@ namespace {
 
 using namespace amsys;
 using namespace amsys::transport;
-using namespace std::chrono_literals;
 
 std::string qos_text(const Qos& q) {
   std::string s = q.reliability == Reliability::reliable ? "reliable" : "best-effort";
@@ -161,8 +160,14 @@ int cmd_pub(const util::CommonOptions& o, TopicId id, const std::string& text, d
         std::this_thread::sleep_until(next);
       }
     }
-    // Let reliable samples reach their readers before the writer goes away.
-    std::this_thread::sleep_for(500ms);
+    // Reliable samples reach their readers before the writer goes away: a reader the writer has
+    // matched may not have matched the writer yet (its side of discovery is later), and only
+    // acknowledges once it has the samples. A fixed sleep here lost samples across the veth.
+    constexpr auto kAckTimeout = std::chrono::seconds(5);
+    if (!writer->wait_for_acks(kAckTimeout)) {
+      std::fprintf(stderr, "amsys-topic: not every reader acknowledged within %lld s\n",
+                   static_cast<long long>(kAckTimeout.count()));
+    }
     return kExitOk;
   });
 }
@@ -209,7 +214,10 @@ int main(int argc, char** argv) {
   double rate = 0;
   long pub_count = 1;
   double wait = 2.0;
-  auto* pub = app.add_subcommand("pub", "publish JSON on TOPIC (fields not given are zero)");
+  auto* pub = app.add_subcommand(
+      "pub",
+      "publish JSON on TOPIC (fields not given are zero), then wait up to 5 s until reliable "
+      "readers acknowledged every sample");
   pub->add_option("topic", topic, "topic name")->required();
   pub->add_option("json", body,
                   "sample as a JSON object, e.g. '{\"seq\": 1, \"q\": [0,0,1,0,0,0,0,0]}'")
