@@ -89,7 +89,8 @@ foreach(dir
     common/control
     common/estimation
     common/planning
-    common/services
+    common/runtime
+    common/sim
     common/transport
     services/plant
     services/estimator

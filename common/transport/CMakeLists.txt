@@ -1,3 +1,8 @@
+# The message types alone (plain structs, amsys/transport/messages.hpp): what the DDS-free nodes of
+# common/runtime take and give, without the transport.
+add_library(amsys_messages INTERFACE)
+target_include_directories(amsys_messages INTERFACE include)
+
 # Vendor-neutral transport with Fast DDS and Cyclone DDS backends. Vendor headers and generated
 # code stay inside this folder's sources (and the idl/ generated libraries).
 add_library(amsys_transport

@@ -1,3 +1,3 @@
 add_executable(amsys-estimator main.cpp)
 target_compile_options(amsys-estimator PRIVATE ${AMSYS_WARNINGS})
-target_link_libraries(amsys-estimator PRIVATE amsys_service_core amsys_transport)
+target_link_libraries(amsys-estimator PRIVATE amsys_runtime amsys_transport)

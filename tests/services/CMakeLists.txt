@@ -33,28 +33,31 @@ target_compile_definitions(test_services_distributed PRIVATE ${services_system_d
 add_dependencies(test_services_distributed amsys-plant amsys-estimator amsys-planner
   amsys-controller amsys-supervisor amsys-sim amsys-record)
 
-# DDS-free service cores (common/services): in-process closed loops, no DDS, no processes.
-if(TARGET amsys_service_core AND TARGET amsys_sim
+# DDS-free service cores (common/runtime): in-process closed loops, no DDS, no processes.
+if(TARGET amsys_runtime AND TARGET amsys_sim
    AND EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/test_core_plant_node.cpp
    AND EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/test_core_diagnosis.cpp)
   set(services_core_test_defs AMSYS_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
   amsys_add_gtest(test_core_plant_node LABEL services TIMEOUT 120
-    SOURCES test_core_plant_node.cpp LIBS amsys_service_core)
+    SOURCES test_core_plant_node.cpp LIBS amsys_runtime)
   target_compile_definitions(test_core_plant_node PRIVATE ${services_core_test_defs})
   amsys_add_gtest(test_core_diagnosis LABEL services TIMEOUT 120
-    SOURCES test_core_diagnosis.cpp LIBS amsys_service_core amsys_sim)
+    SOURCES test_core_diagnosis.cpp LIBS amsys_runtime amsys_sim)
   target_compile_definitions(test_core_diagnosis PRIVATE ${services_core_test_defs})
 endif()
-if(TARGET amsys_service_core AND TARGET amsys_sim
+if(TARGET amsys_runtime AND TARGET amsys_sim
    AND EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/test_core_estimator_node.cpp)
   amsys_add_gtest(test_core_estimator_node LABEL services TIMEOUT 120
-    SOURCES test_core_estimator_node.cpp LIBS amsys_service_core amsys_sim)
+    SOURCES test_core_estimator_node.cpp LIBS amsys_runtime amsys_sim)
   target_compile_definitions(test_core_estimator_node PRIVATE
     AMSYS_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 endif()
-if(TARGET amsys_service_core AND EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/test_core_health.cpp)
+amsys_add_gtest(test_core_convert LABEL services TIMEOUT 60
+  SOURCES test_core_convert.cpp LIBS amsys_runtime)
+target_compile_definitions(test_core_convert PRIVATE AMSYS_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+if(TARGET amsys_runtime AND EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/test_core_health.cpp)
   amsys_add_gtest(test_core_health LABEL services TIMEOUT 60
-    SOURCES test_core_health.cpp LIBS amsys_service_core)
+    SOURCES test_core_health.cpp LIBS amsys_runtime)
 endif()
 # --- end of the DDS-free service cores ---
 amsys_add_gtest(test_services_realtime LABEL services SERIAL TIMEOUT 120

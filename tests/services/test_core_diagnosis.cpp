@@ -1,4 +1,4 @@
-// services::FaultDiagnoser in the in-process closed loop (issue 5 item 3): the scenario runner
+// runtime::FaultDiagnoser in the in-process closed loop (issue 5 item 3): the scenario runner
 // (plant with the paper's noise, tuned controller, planner) stepped one period at a time, the
 // diagnoser fed what the supervisor gets over DDS: plant time, the controller's q_hat and
 // tau_dis_hat, the command, and the payload the plant reports. Goal: within 2 s of a single-rotor
@@ -10,7 +10,7 @@
 #include <string>
 
 #include "amsys/planning/scenario.hpp"
-#include "amsys/services/diagnosis.hpp"
+#include "amsys/runtime/diagnosis.hpp"
 #include "amsys/sim/runner.hpp"
 #include "core_loop.hpp"
 
@@ -45,7 +45,7 @@ planning::ScenarioEvent payload_event(double t, bool attach, double kg = 0.150) 
 
 // What one run tells about the diagnosis.
 struct Trace {
-  services::DiagnosisResult at_end;
+  runtime::DiagnosisResult at_end;
   // Per actuator: first time flagged, the estimate then, and the result at given probe times.
   std::array<double, 6> first_flag_t{-1, -1, -1, -1, -1, -1};
   std::array<double, 6> first_flag_loss{-1, -1, -1, -1, -1, -1};
@@ -61,7 +61,7 @@ struct Trace {
   // Range of the reported loss while flagged and the vehicle still controlled (before tilted_t).
   std::array<double, 6> level_min{2, 2, 2, 2, 2, 2};
   std::array<double, 6> level_max{-1, -1, -1, -1, -1, -1};
-  std::vector<std::pair<double, services::DiagnosisResult>> probes;
+  std::vector<std::pair<double, runtime::DiagnosisResult>> probes;
   bool diverged = false;
   // Margins of the fault-free runs: the largest candidate loss seen, and the longest time any
   // candidate stayed above the threshold (a verdict needs confirm_s).
@@ -72,11 +72,11 @@ struct Trace {
 };
 
 Trace run(const planning::Scenario& sc, std::vector<double> probe_times, std::uint64_t seed = 1,
-          const services::DiagnosisOptions& options = {}) {
+          const runtime::DiagnosisOptions& options = {}) {
   sim::RunOptions o;
   o.seed = seed;
   sim::ScenarioRunner runner(sc, model::default_vehicle_params(), test::tuned_profile(), o);
-  services::FaultDiagnoser diag(model::default_vehicle_params(), options);
+  runtime::FaultDiagnoser diag(model::default_vehicle_params(), options);
   Trace tr;
   std::size_t next_probe = 0;
   std::array<double, 6> above_since{-1, -1, -1, -1, -1, -1};
@@ -84,7 +84,7 @@ Trace run(const planning::Scenario& sc, std::vector<double> probe_times, std::ui
     runner.step();
     const sim::StepRecord& r = runner.last_record();
     diag.update(r.t_s, r.q_hat, r.tau_dis_hat, r.u, r.payload_kg > 0.0, r.payload_kg);
-    const services::DiagnosisResult& d = diag.result();
+    const runtime::DiagnosisResult& d = diag.result();
     const double tilt = std::max(std::abs(r.q[model::kTheta]), std::abs(r.q[model::kPhi]));
     const double vz = std::abs(r.qd[model::kZ]);
     tr.max_tilt = std::max(tr.max_tilt, tilt);
@@ -129,7 +129,7 @@ Trace run(const planning::Scenario& sc, std::vector<double> probe_times, std::ui
   return tr;
 }
 
-std::string flags(const services::DiagnosisResult& d) {
+std::string flags(const runtime::DiagnosisResult& d) {
   std::string s;
   for (int j = 0; j < 6; ++j) {
     if (!d.faulty[static_cast<std::size_t>(j)]) continue;
@@ -173,7 +173,7 @@ TEST_P(DiagnosisSingleRotor, NamesTheRotorAndItsLossWithinTwoSeconds) {
     sc.goals.clear();
     sc.events = {fault_event(t_fault, rotor, loss)};
     const Trace tr = run(sc, {});
-    const services::DiagnosisResult& d = tr.at_end;
+    const runtime::DiagnosisResult& d = tr.at_end;
     std::printf(
         "[ diagnosis ] rotor%d loss %.2f at %.1f s: detected after %.3f s with %.3f; "
         "reported %.3f..%.3f while controlled, %.3f..%.3f until %.2f s; max tilt %.3f rad, "
@@ -274,7 +274,7 @@ TEST(DiagnosisPaperScenario, MultiFaultSequence) {
   for (const auto& [t, d] : tr.probes) {
     std::printf("[ diagnosis ] paper t=%5.1f s: %s\n", t, flags(d).c_str());
   }
-  auto at = [&](double t) -> const services::DiagnosisResult& {
+  auto at = [&](double t) -> const runtime::DiagnosisResult& {
     for (const auto& p : tr.probes) {
       if (std::abs(p.first - t) < 0.01) return p.second;
     }
@@ -283,12 +283,12 @@ TEST(DiagnosisPaperScenario, MultiFaultSequence) {
   // Nothing before the first fault (payload picked at 15 s, move 5-11 s).
   for (bool f : at(24.9).faulty) EXPECT_FALSE(f);
   // Rotor 1 within 2 s, nothing else until rotor 3 fails.
-  const services::DiagnosisResult& d27 = at(27.0);
+  const runtime::DiagnosisResult& d27 = at(27.0);
   EXPECT_TRUE(d27.faulty[0]) << flags(d27);
   EXPECT_NEAR(d27.estimated_loss[0], 0.2, 0.1);
   for (std::size_t k = 1; k < 6; ++k) EXPECT_FALSE(at(34.9).faulty[k]) << flags(at(34.9));
   // Rotor 3 within 2 s, rotor 1 still named with its loss.
-  const services::DiagnosisResult& d37 = at(37.0);
+  const runtime::DiagnosisResult& d37 = at(37.0);
   EXPECT_TRUE(d37.faulty[0]) << flags(d37);
   EXPECT_TRUE(d37.faulty[2]) << flags(d37);
   EXPECT_NEAR(d37.estimated_loss[0], 0.2, 0.1);
@@ -296,7 +296,7 @@ TEST(DiagnosisPaperScenario, MultiFaultSequence) {
   EXPECT_FALSE(d37.faulty[1]);
   EXPECT_FALSE(d37.faulty[3]);
   // Servo 1 while it carries the arm and payload.
-  const services::DiagnosisResult& d47 = at(47.0);
+  const runtime::DiagnosisResult& d47 = at(47.0);
   EXPECT_TRUE(d47.faulty[4]) << flags(d47);
   EXPECT_NEAR(d47.estimated_loss[4], 0.25, 0.1);
   EXPECT_FALSE(d47.faulty[5]) << flags(d47);
@@ -312,18 +312,18 @@ TEST(DiagnosisRampedFaults, NamesRampedAndTemporaryFaultsAndWithdrawsRepairedOne
     std::printf("[ diagnosis ] ramped-fault t=%5.1f s: %s\n", t, flags(d).c_str());
   }
   ASSERT_EQ(tr.probes.size(), 5u);
-  const services::DiagnosisResult& d14 = tr.probes[0].second;
+  const runtime::DiagnosisResult& d14 = tr.probes[0].second;
   EXPECT_TRUE(d14.faulty[1]) << flags(d14);
   EXPECT_NEAR(d14.estimated_loss[1], 0.4, 0.1);
   EXPECT_LE(tr.first_flag_t[1], 12.0 + 2.0) << "within 2 s of reaching the full loss";
-  const services::DiagnosisResult& d20 = tr.probes[1].second;
+  const runtime::DiagnosisResult& d20 = tr.probes[1].second;
   EXPECT_TRUE(d20.faulty[1]) << flags(d20);
   EXPECT_TRUE(d20.faulty[5]) << flags(d20);
   EXPECT_NEAR(d20.estimated_loss[5], 0.3, 0.1);
-  const services::DiagnosisResult& d25 = tr.probes[2].second;
+  const runtime::DiagnosisResult& d25 = tr.probes[2].second;
   EXPECT_FALSE(d25.faulty[5]) << "servo 2 back to nominal at 20 s: " << flags(d25);
   EXPECT_TRUE(d25.faulty[1]) << flags(d25);
-  const services::DiagnosisResult& d27 = tr.probes[3].second;
+  const runtime::DiagnosisResult& d27 = tr.probes[3].second;
   EXPECT_FALSE(d27.faulty[1]) << "rotor 2 repaired at 25 s: " << flags(d27);
   for (std::size_t k : {0u, 2u, 3u, 4u}) {
     EXPECT_LT(tr.first_flag_t[k], 0.0) << planning::actuator_name(static_cast<int>(k));

@@ -1,4 +1,4 @@
-// services::EstimatorNode (issue 5 item 2): the estimator service must reproduce the controller's
+// runtime::EstimatorNode (issue 5 item 2): the estimator service must reproduce the controller's
 // built-in estimator bit for bit, and a controller fed its estimate must command bit for bit what
 // the controller with the built-in estimator commands. This is what makes the distributed lockstep
 // run equal amsys-sim.
@@ -13,7 +13,7 @@
 #include "amsys/model/plant.hpp"
 #include "amsys/planning/planner.hpp"
 #include "amsys/planning/scenario.hpp"
-#include "amsys/services/estimator_node.hpp"
+#include "amsys/runtime/estimator_node.hpp"
 #include "amsys/sim/runner.hpp"
 #include "core_loop.hpp"
 
@@ -49,7 +49,7 @@ TEST_P(EstimatorNodeLockstep, ReproducesTheBuiltInEstimatorBitForBit) {
       control::load_controller_profile(test::kRoot + "/deploy/config/controller.yaml", c.profile);
   const planning::Scenario sc =
       planning::load_scenario(test::kRoot + "/deploy/scenarios/hover.yaml");
-  planning::Planner planner(sim::arm_geometry(vehicle), 0.0, sc.initial_zeta);
+  planning::Planner planner(runtime::arm_geometry(vehicle), 0.0, sc.initial_zeta);
   for (const planning::TaskGoal& g : sc.goals) planner.plan(g);
 
   model::PlantOptions po;
@@ -67,7 +67,7 @@ TEST_P(EstimatorNodeLockstep, ReproducesTheBuiltInEstimatorBitForBit) {
 
   control::Controller a(profile, vehicle);
   control::Controller b(a.shared_design());
-  services::EstimatorNode node(a.shared_design());
+  runtime::EstimatorNode node(a.shared_design());
   EXPECT_FALSE(node.started());
   EXPECT_TRUE(node.ready_for(0));
 
@@ -123,7 +123,7 @@ INSTANTIATE_TEST_SUITE_P(Profile, EstimatorNodeLockstep,
 TEST(EstimatorNode, CommandForceUsesTheEstimateOfTheMeasurementItAnswers) {
   const model::VehicleParams vehicle = model::default_vehicle_params();
   auto design = std::make_shared<const control::ControllerDesign>(test::tuned_profile(), vehicle);
-  services::EstimatorNode node(design);
+  runtime::EstimatorNode node(design);
   estimation::Estimator ref(design->estimator_config());
 
   model::PlantOptions po;

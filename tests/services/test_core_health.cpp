@@ -1,13 +1,14 @@
-// services::HealthTracker (issue 5 item 3): the supervisor's judgement of each service from
+// runtime::HealthTracker (issue 5 item 3): the supervisor's judgement of each service from
 // samples, deadline and liveliness events and the staleness of what it sees. Times are the
 // supervisor's monotonic clock in seconds.
 #include <gtest/gtest.h>
 
 #include <string>
 
-#include "amsys/services/health.hpp"
+#include "amsys/runtime/health.hpp"
 
-using namespace amsys::services;
+using namespace amsys;
+using namespace amsys::runtime;
 
 namespace {
 
@@ -26,24 +27,24 @@ bool contains(const std::string& s, const std::string& part) {
 }  // namespace
 
 TEST(HealthTracker, NamesEveryService) {
-  EXPECT_STREQ(service_name(ServiceKind::plant), "plant");
-  EXPECT_STREQ(service_name(ServiceKind::estimator), "estimator");
-  EXPECT_STREQ(service_name(ServiceKind::planner), "planner");
-  EXPECT_STREQ(service_name(ServiceKind::controller), "controller");
-  EXPECT_STREQ(service_name(ServiceKind::supervisor), "supervisor");
+  EXPECT_EQ(service_name(msg::ServiceId::plant), "plant");
+  EXPECT_EQ(service_name(msg::ServiceId::estimator), "estimator");
+  EXPECT_EQ(service_name(msg::ServiceId::planner), "planner");
+  EXPECT_EQ(service_name(msg::ServiceId::controller), "controller");
+  EXPECT_EQ(service_name(msg::ServiceId::supervisor), "supervisor");
 }
 
 TEST(HealthTracker, UnseenServicesAreLostAndSilenceBeforeTheFirstSampleIsNoMiss) {
   HealthTracker h(options());
   for (int s = 0; s < kServiceCount; ++s) {
-    const ServiceHealth& e = h.evaluate(static_cast<ServiceKind>(s), 10.0);
-    EXPECT_EQ(e.level, HealthLevel::lost);
+    const ServiceHealth& e = h.evaluate(static_cast<msg::ServiceId>(s), 10.0);
+    EXPECT_EQ(e.level, msg::HealthState::lost);
     EXPECT_EQ(e.last_error, "not seen yet");
   }
-  for (int k = 0; k < 10; ++k) h.on_deadline_missed(ServiceKind::controller, 10.0 + 0.01 * k);
-  h.on_sample(ServiceKind::controller, 10.2);
-  const ServiceHealth& c = h.evaluate(ServiceKind::controller, 10.2);
-  EXPECT_EQ(c.level, HealthLevel::ok);
+  for (int k = 0; k < 10; ++k) h.on_deadline_missed(msg::ServiceId::controller, 10.0 + 0.01 * k);
+  h.on_sample(msg::ServiceId::controller, 10.2);
+  const ServiceHealth& c = h.evaluate(msg::ServiceId::controller, 10.2);
+  EXPECT_EQ(c.level, msg::HealthState::ok);
   EXPECT_EQ(c.missed_deadlines, 0u);
 }
 
@@ -53,17 +54,17 @@ TEST(HealthTracker, PeriodicServiceSilentBeyondStaleIsLostUntilItsNextSample) {
   const HealthOptions o = options();
   HealthTracker h(o);
   double t = 100.0;
-  for (int k = 0; k < 500; ++k, t += 0.001) h.on_sample(ServiceKind::controller, t);
-  EXPECT_EQ(h.evaluate(ServiceKind::controller, t).level, HealthLevel::ok);
-  EXPECT_EQ(h.evaluate(ServiceKind::controller, t - 0.001 + o.stale_s * 0.99).level,
-            HealthLevel::ok);
-  const ServiceHealth& lost = h.evaluate(ServiceKind::controller, t - 0.001 + o.stale_s * 1.01);
-  EXPECT_EQ(lost.level, HealthLevel::lost);
+  for (int k = 0; k < 500; ++k, t += 0.001) h.on_sample(msg::ServiceId::controller, t);
+  EXPECT_EQ(h.evaluate(msg::ServiceId::controller, t).level, msg::HealthState::ok);
+  EXPECT_EQ(h.evaluate(msg::ServiceId::controller, t - 0.001 + o.stale_s * 0.99).level,
+            msg::HealthState::ok);
+  const ServiceHealth& lost = h.evaluate(msg::ServiceId::controller, t - 0.001 + o.stale_s * 1.01);
+  EXPECT_EQ(lost.level, msg::HealthState::lost);
   EXPECT_TRUE(contains(lost.last_error, "no sample for")) << lost.last_error;
-  h.on_sample(ServiceKind::controller, t + 1.0);
-  EXPECT_EQ(h.evaluate(ServiceKind::controller, t + 1.0).level, HealthLevel::ok);
+  h.on_sample(msg::ServiceId::controller, t + 1.0);
+  EXPECT_EQ(h.evaluate(msg::ServiceId::controller, t + 1.0).level, msg::HealthState::ok);
   // Other services are unaffected.
-  EXPECT_EQ(h.evaluate(ServiceKind::plant, t).level, HealthLevel::lost);
+  EXPECT_EQ(h.evaluate(msg::ServiceId::plant, t).level, msg::HealthState::lost);
 }
 
 // The shipped default: the controller killed while samples flowed is lost within the issue's
@@ -73,40 +74,41 @@ TEST(HealthTracker, DefaultStalenessReportsAKilledControllerWithinHalfASecond) {
   EXPECT_GT(o.stale_s, 0.0);
   EXPECT_LT(o.stale_s, 0.5);
   HealthTracker h(o);
-  h.on_sample(ServiceKind::controller, 5.0);
-  EXPECT_EQ(h.evaluate(ServiceKind::controller, 5.0 + o.stale_s * 0.5).level, HealthLevel::ok);
-  EXPECT_EQ(h.evaluate(ServiceKind::controller, 5.5).level, HealthLevel::lost);
+  h.on_sample(msg::ServiceId::controller, 5.0);
+  EXPECT_EQ(h.evaluate(msg::ServiceId::controller, 5.0 + o.stale_s * 0.5).level,
+            msg::HealthState::ok);
+  EXPECT_EQ(h.evaluate(msg::ServiceId::controller, 5.5).level, msg::HealthState::lost);
 }
 
 // Planner and supervisor publish on events, not periodically: alive by liveliness alone.
 TEST(HealthTracker, EventDrivenServicesStayOkWhileAliveWithoutSamples) {
   HealthTracker h(options());
-  h.on_liveliness(ServiceKind::planner, 1, 1.0);
-  EXPECT_EQ(h.evaluate(ServiceKind::planner, 1.0).level, HealthLevel::ok);
-  EXPECT_EQ(h.evaluate(ServiceKind::planner, 60.0).level, HealthLevel::ok);
-  h.mark_ok(ServiceKind::supervisor, 2.0);
-  EXPECT_EQ(h.evaluate(ServiceKind::supervisor, 2.0).level, HealthLevel::ok);
+  h.on_liveliness(msg::ServiceId::planner, 1, 1.0);
+  EXPECT_EQ(h.evaluate(msg::ServiceId::planner, 1.0).level, msg::HealthState::ok);
+  EXPECT_EQ(h.evaluate(msg::ServiceId::planner, 60.0).level, msg::HealthState::ok);
+  h.mark_ok(msg::ServiceId::supervisor, 2.0);
+  EXPECT_EQ(h.evaluate(msg::ServiceId::supervisor, 2.0).level, msg::HealthState::ok);
 }
 
 TEST(HealthTracker, LivelinessLostIsLostAndCountedOncePerLoss) {
   HealthTracker h(options());
-  h.on_sample(ServiceKind::estimator, 1.0);
-  h.on_liveliness(ServiceKind::estimator, 1, 1.0);
-  h.on_liveliness(ServiceKind::estimator, 0, 1.05);
-  h.on_liveliness(ServiceKind::estimator, 0, 1.06);  // a second event for the same loss
-  const ServiceHealth& e = h.evaluate(ServiceKind::estimator, 1.07);
-  EXPECT_EQ(e.level, HealthLevel::lost);
+  h.on_sample(msg::ServiceId::estimator, 1.0);
+  h.on_liveliness(msg::ServiceId::estimator, 1, 1.0);
+  h.on_liveliness(msg::ServiceId::estimator, 0, 1.05);
+  h.on_liveliness(msg::ServiceId::estimator, 0, 1.06);  // a second event for the same loss
+  const ServiceHealth& e = h.evaluate(msg::ServiceId::estimator, 1.07);
+  EXPECT_EQ(e.level, msg::HealthState::lost);
   EXPECT_EQ(e.last_error, "liveliness lost");
   EXPECT_EQ(e.liveliness_lost, 1u);
   // Restarted: alive again and sampling.
-  h.on_liveliness(ServiceKind::estimator, 1, 3.0);
-  h.on_sample(ServiceKind::estimator, 3.0);
-  EXPECT_EQ(h.evaluate(ServiceKind::estimator, 3.0).level, HealthLevel::ok);
-  h.on_liveliness(ServiceKind::estimator, 0, 4.0);
-  EXPECT_EQ(h.evaluate(ServiceKind::estimator, 4.0).liveliness_lost, 2u);
+  h.on_liveliness(msg::ServiceId::estimator, 1, 3.0);
+  h.on_sample(msg::ServiceId::estimator, 3.0);
+  EXPECT_EQ(h.evaluate(msg::ServiceId::estimator, 3.0).level, msg::HealthState::ok);
+  h.on_liveliness(msg::ServiceId::estimator, 0, 4.0);
+  EXPECT_EQ(h.evaluate(msg::ServiceId::estimator, 4.0).liveliness_lost, 2u);
   // A restarted periodic service that is alive but not sampling yet is still lost (stale).
-  h.on_liveliness(ServiceKind::estimator, 1, 6.0);
-  EXPECT_EQ(h.evaluate(ServiceKind::estimator, 6.0).level, HealthLevel::lost);
+  h.on_liveliness(msg::ServiceId::estimator, 1, 6.0);
+  EXPECT_EQ(h.evaluate(msg::ServiceId::estimator, 6.0).level, msg::HealthState::lost);
 }
 
 // degraded_misses deadline misses within degraded_window_s: degraded; older ones age out; all are
@@ -115,39 +117,39 @@ TEST(HealthTracker, DeadlineMissesInTheWindowDegradeThenAgeOut) {
   const HealthOptions o = options();
   HealthTracker h(o);
   double t = 50.0;
-  h.on_sample(ServiceKind::plant, t);
+  h.on_sample(msg::ServiceId::plant, t);
   for (int k = 0; k < o.degraded_misses - 1; ++k) {
-    h.on_deadline_missed(ServiceKind::plant, t + 0.1 * k);
+    h.on_deadline_missed(msg::ServiceId::plant, t + 0.1 * k);
   }
   t += 0.5;
-  h.on_sample(ServiceKind::plant, t);
-  EXPECT_EQ(h.evaluate(ServiceKind::plant, t).level, HealthLevel::ok);
-  h.on_deadline_missed(ServiceKind::plant, t);
-  const ServiceHealth& d = h.evaluate(ServiceKind::plant, t);
-  EXPECT_EQ(d.level, HealthLevel::degraded);
+  h.on_sample(msg::ServiceId::plant, t);
+  EXPECT_EQ(h.evaluate(msg::ServiceId::plant, t).level, msg::HealthState::ok);
+  h.on_deadline_missed(msg::ServiceId::plant, t);
+  const ServiceHealth& d = h.evaluate(msg::ServiceId::plant, t);
+  EXPECT_EQ(d.level, msg::HealthState::degraded);
   EXPECT_EQ(d.missed_deadlines, static_cast<std::uint32_t>(o.degraded_misses));
   EXPECT_TRUE(contains(d.last_error, std::to_string(o.degraded_misses) + " missed deadlines"))
       << d.last_error;
   // The first misses leave the window; the service keeps sampling.
   t += o.degraded_window_s * 0.7;
-  h.on_sample(ServiceKind::plant, t);
-  EXPECT_EQ(h.evaluate(ServiceKind::plant, t).level, HealthLevel::ok);
-  EXPECT_EQ(h.evaluate(ServiceKind::plant, t).missed_deadlines,
+  h.on_sample(msg::ServiceId::plant, t);
+  EXPECT_EQ(h.evaluate(msg::ServiceId::plant, t).level, msg::HealthState::ok);
+  EXPECT_EQ(h.evaluate(msg::ServiceId::plant, t).missed_deadlines,
             static_cast<std::uint32_t>(o.degraded_misses));
 }
 
 // More misses than the tracker keeps times for: still degraded, all counted.
 TEST(HealthTracker, AStormOfMissesStaysDegradedAndCounted) {
   HealthTracker h(options());
-  h.on_sample(ServiceKind::controller, 1.0);
+  h.on_sample(msg::ServiceId::controller, 1.0);
   double t = 1.0;
   for (int k = 0; k < 1000; ++k) {
     t += 0.0005;
-    h.on_deadline_missed(ServiceKind::controller, t);
-    h.on_sample(ServiceKind::controller, t);
+    h.on_deadline_missed(msg::ServiceId::controller, t);
+    h.on_sample(msg::ServiceId::controller, t);
   }
-  const ServiceHealth& d = h.evaluate(ServiceKind::controller, t);
-  EXPECT_EQ(d.level, HealthLevel::degraded);
+  const ServiceHealth& d = h.evaluate(msg::ServiceId::controller, t);
+  EXPECT_EQ(d.level, msg::HealthState::degraded);
   EXPECT_EQ(d.missed_deadlines, 1000u);
 }
 
@@ -158,24 +160,24 @@ TEST(HealthTracker, MissesTheWriterDidNotCauseAreTakenBackByTheSourceTimestamps)
   o.deadline_s = 3e-3;
   HealthTracker h(o);
   double t = 10.0, src = 1000.0;
-  h.on_sample(ServiceKind::estimator, t, src);
+  h.on_sample(msg::ServiceId::estimator, t, src);
   // 10 ms in which this process took nothing: three deadline events.
-  for (int k = 1; k <= 3; ++k) h.on_deadline_missed(ServiceKind::estimator, t + 3e-3 * k);
-  EXPECT_EQ(h.evaluate(ServiceKind::estimator, t + 0.01).missed_deadlines, 3u);
+  for (int k = 1; k <= 3; ++k) h.on_deadline_missed(msg::ServiceId::estimator, t + 3e-3 * k);
+  EXPECT_EQ(h.evaluate(msg::ServiceId::estimator, t + 0.01).missed_deadlines, 3u);
   // Then the queued samples arrive, written 1 ms apart by the estimator.
-  for (int k = 1; k <= 10; ++k) h.on_sample(ServiceKind::estimator, t + 0.0101, src + 1e-3 * k);
+  for (int k = 1; k <= 10; ++k) h.on_sample(msg::ServiceId::estimator, t + 0.0101, src + 1e-3 * k);
   t += 0.0101;
   src += 0.01;
-  EXPECT_EQ(h.evaluate(ServiceKind::estimator, t).missed_deadlines, 0u);
-  EXPECT_EQ(h.withdrawn_misses(ServiceKind::estimator), 3u);
+  EXPECT_EQ(h.evaluate(msg::ServiceId::estimator, t).missed_deadlines, 0u);
+  EXPECT_EQ(h.withdrawn_misses(msg::ServiceId::estimator), 3u);
   // Five events and then a sample the writer wrote 16 ms after its previous one: they stand,
   // and the service is degraded.
-  for (int k = 1; k <= 5; ++k) h.on_deadline_missed(ServiceKind::estimator, t + 3e-3 * k);
-  h.on_sample(ServiceKind::estimator, t + 0.016, src + 0.016);
-  const ServiceHealth& d = h.evaluate(ServiceKind::estimator, t + 0.016);
+  for (int k = 1; k <= 5; ++k) h.on_deadline_missed(msg::ServiceId::estimator, t + 3e-3 * k);
+  h.on_sample(msg::ServiceId::estimator, t + 0.016, src + 0.016);
+  const ServiceHealth& d = h.evaluate(msg::ServiceId::estimator, t + 0.016);
   EXPECT_EQ(d.missed_deadlines, 5u);
-  EXPECT_EQ(d.level, HealthLevel::degraded);
-  EXPECT_EQ(h.withdrawn_misses(ServiceKind::estimator), 3u);
+  EXPECT_EQ(d.level, msg::HealthState::degraded);
+  EXPECT_EQ(h.withdrawn_misses(msg::ServiceId::estimator), 3u);
 }
 
 // Withdrawn events leave the degraded window as well: five stalls of this process, each
@@ -183,15 +185,15 @@ TEST(HealthTracker, MissesTheWriterDidNotCauseAreTakenBackByTheSourceTimestamps)
 TEST(HealthTracker, WithdrawnMissesDoNotDegrade) {
   HealthTracker h(options());
   double t = 1.0, src = 500.0;
-  h.on_sample(ServiceKind::plant, t, src);
+  h.on_sample(msg::ServiceId::plant, t, src);
   for (int k = 0; k < 6; ++k) {
     t += 0.01;
-    h.on_deadline_missed(ServiceKind::plant, t);
+    h.on_deadline_missed(msg::ServiceId::plant, t);
     src += 1e-3;
-    h.on_sample(ServiceKind::plant, t, src);
+    h.on_sample(msg::ServiceId::plant, t, src);
   }
-  const ServiceHealth& d = h.evaluate(ServiceKind::plant, t);
-  EXPECT_EQ(d.level, HealthLevel::ok) << d.last_error;
+  const ServiceHealth& d = h.evaluate(msg::ServiceId::plant, t);
+  EXPECT_EQ(d.level, msg::HealthState::ok) << d.last_error;
   EXPECT_EQ(d.missed_deadlines, 0u);
-  EXPECT_EQ(h.withdrawn_misses(ServiceKind::plant), 6u);
+  EXPECT_EQ(h.withdrawn_misses(msg::ServiceId::plant), 6u);
 }

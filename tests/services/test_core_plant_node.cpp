@@ -1,4 +1,4 @@
-// services::PlantNode without DDS (issue 5 item 1, DESIGN.md "Failures the design must handle"):
+// runtime::PlantNode without DDS (docs/architecture.md, "Failsafe"):
 // failsafe on missed command deadlines in a closed loop with the real controller at 1 kHz, the
 // return from failsafe without a jump, refused commands, and scheduled fault / payload events.
 //
@@ -13,17 +13,27 @@
 #include <memory>
 
 #include "amsys/model/dynamics.hpp"
-#include "amsys/services/plant_node.hpp"
+#include "amsys/runtime/plant_node.hpp"
 #include "core_loop.hpp"
 
 using namespace amsys;
-using services::FailsafeMode;
-using services::PlantNode;
+using FailsafeMode = msg::FailsafeState;
+using runtime::PlantNode;
 
 namespace {
 
 constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 constexpr double kInf = std::numeric_limits<double>::infinity();
+
+msg::PayloadEvent payload(std::uint32_t id, bool attach, double mass_kg, std::int64_t at_ns) {
+  msg::PayloadEvent p{};
+  p.command_id = id;
+  p.action =
+      static_cast<std::uint8_t>(attach ? msg::PayloadAction::attach : msg::PayloadAction::release);
+  p.mass_kg = mass_kg;
+  p.at_ns = at_ns;
+  return p;
+}
 
 model::PlantOptions plant_options(std::uint64_t seed = 1) {
   model::PlantOptions p;
@@ -35,7 +45,7 @@ model::PlantOptions plant_options(std::uint64_t seed = 1) {
 struct ClosedLoop {
   model::VehicleParams vehicle = model::default_vehicle_params();
   control::ControllerProfile profile = test::tuned_profile();
-  services::FailsafeOptions failsafe;
+  runtime::FailsafeOptions failsafe;
   PlantNode node;
   std::unique_ptr<control::Controller> controller;
   double dt = profile.period_s;
@@ -44,7 +54,7 @@ struct ClosedLoop {
   model::Vec6 last_u = model::Vec6::Zero();  // the controller's last command
   model::Vec6 zeta_ref = test::hover_zeta();
 
-  explicit ClosedLoop(const services::FailsafeOptions& fo = {}, std::uint64_t seed = 1)
+  explicit ClosedLoop(const runtime::FailsafeOptions& fo = {}, std::uint64_t seed = 1)
       : failsafe(fo),
         node(vehicle, plant_options(seed), fo),
         controller(std::make_unique<control::Controller>(profile, vehicle)) {}
@@ -338,7 +348,8 @@ TEST(PlantNodeEvents, FaultsClearsAndPayloadApplyAtTheirPlantTime) {
   const model::VehicleParams v = model::default_vehicle_params();
   PlantNode node(v, plant_options(), {});
   const model::Vec6 u = model::hover_inputs(v, false);
-  services::ScheduledFault f;
+  msg::FaultCommand f;
+  f.drag_ratio_gain = 1.0;  // a message default-initializes it to 0
   f.command_id = 7;
   f.action = 0;
   f.actuator = 1;  // rotor2
@@ -346,26 +357,28 @@ TEST(PlantNodeEvents, FaultsClearsAndPayloadApplyAtTheirPlantTime) {
   f.at_ns = 200'000'000;  // 0.2 s
   ASSERT_TRUE(node.on_fault(f));
   EXPECT_EQ(node.last_command_id(), 7u);
-  services::ScheduledFault servo = f;
+  msg::FaultCommand servo = f;
   servo.command_id = 8;
   servo.actuator = 4;  // joint1
   servo.loss = 0.25;
   servo.at_ns = 300'000'000;
   servo.ramp_ns = 100'000'000;  // linear over 0.1 s
   ASSERT_TRUE(node.on_fault(servo));
-  services::ScheduledFault clear;
+  msg::FaultCommand clear;
+  clear.drag_ratio_gain = 1.0;
   clear.command_id = 9;
   clear.action = 1;
   clear.actuator = 1;
   clear.at_ns = 500'000'000;
   ASSERT_TRUE(node.on_fault(clear));
-  services::ScheduledFault clear_all;
+  msg::FaultCommand clear_all;
+  clear_all.drag_ratio_gain = 1.0;
   clear_all.command_id = 10;
   clear_all.action = 2;
   clear_all.at_ns = 600'000'000;
   ASSERT_TRUE(node.on_fault(clear_all));
-  services::ScheduledPayload attach{11, true, 0.2, 250'000'000};
-  services::ScheduledPayload release{12, false, 0.0, 450'000'000};
+  const msg::PayloadEvent attach = payload(11, true, 0.2, 250'000'000);
+  const msg::PayloadEvent release = payload(12, false, 0.0, 450'000'000);
   ASSERT_TRUE(node.on_payload(attach));
   ASSERT_TRUE(node.on_payload(release));
   EXPECT_EQ(node.refused_events(), 0u);
@@ -403,39 +416,40 @@ TEST(PlantNodeEvents, UnusableFaultAndPayloadValuesAreRefusedAndCounted) {
   const model::VehicleParams v = model::default_vehicle_params();
   PlantNode node(v, plant_options(), {});
   auto fault = [](std::uint8_t action, std::uint8_t actuator, double loss) {
-    services::ScheduledFault f;
+    msg::FaultCommand f;
+    f.drag_ratio_gain = 1.0;
     f.command_id = 1;
     f.action = action;
     f.actuator = actuator;
     f.loss = loss;
     return f;
   };
-  std::vector<services::ScheduledFault> bad = {
-      fault(0, 0, 1.5), fault(0, 0, -0.1), fault(0, 2, kNaN), fault(0, 3, kInf),
-      fault(0, 6, 0.2), fault(3, 0, 0.2),  fault(1, 9, 0.0),  fault(0, 200, 0.2)};
-  services::ScheduledFault servo_drag = fault(0, 4, 0.2);
+  std::vector<msg::FaultCommand> bad = {fault(0, 0, 1.5),  fault(0, 0, -0.1), fault(0, 2, kNaN),
+                                        fault(0, 3, kInf), fault(0, 6, 0.2),  fault(3, 0, 0.2),
+                                        fault(1, 9, 0.0),  fault(0, 200, 0.2)};
+  msg::FaultCommand servo_drag = fault(0, 4, 0.2);
   servo_drag.drag_ratio_gain = 1.5;
   bad.push_back(servo_drag);
-  services::ScheduledFault bad_drag = fault(0, 1, 0.2);
+  msg::FaultCommand bad_drag = fault(0, 1, 0.2);
   bad_drag.drag_ratio_gain = kNaN;
   bad.push_back(bad_drag);
-  services::ScheduledFault neg_ramp = fault(0, 1, 0.2);
+  msg::FaultCommand neg_ramp = fault(0, 1, 0.2);
   neg_ramp.ramp_ns = -5;
   bad.push_back(neg_ramp);
-  services::ScheduledFault neg_duration = fault(0, 1, 0.2);
+  msg::FaultCommand neg_duration = fault(0, 1, 0.2);
   neg_duration.duration_ns = -5;
   bad.push_back(neg_duration);
   std::uint64_t n = 0;
-  for (const services::ScheduledFault& f : bad) {
+  for (const msg::FaultCommand& f : bad) {
     EXPECT_FALSE(node.on_fault(f))
         << "action " << int(f.action) << " actuator " << int(f.actuator) << " loss " << f.loss;
     EXPECT_EQ(node.refused_events(), ++n);
   }
   for (double m : {0.0, -0.1, kNaN, kInf, 1.5}) {
-    EXPECT_FALSE(node.on_payload({2, true, m, -1})) << m;
+    EXPECT_FALSE(node.on_payload(payload(2, true, m, -1))) << m;
     EXPECT_EQ(node.refused_events(), ++n);
   }
-  EXPECT_TRUE(node.on_payload({3, false, kNaN, -1}));  // a release carries no mass
+  EXPECT_TRUE(node.on_payload(payload(3, false, kNaN, -1)));  // a release carries no mass
   // Nothing refused reached the plant.
   for (int k = 0; k < 5; ++k) node.step(node.plant().time(), false);
   EXPECT_TRUE(node.last().gains.nominal());
@@ -453,7 +467,8 @@ TEST(PlantNodeEvents, StateChangedReportsOnlyChanges) {
     loop.step();
     EXPECT_FALSE(loop.node.state_changed()) << "plain hover step " << k;
   }
-  services::ScheduledFault f;
+  msg::FaultCommand f;
+  f.drag_ratio_gain = 1.0;
   f.actuator = 0;
   f.loss = 0.2;
   f.at_ns = loop.node.plant().time_ns() + 10'000'000;
@@ -466,7 +481,8 @@ TEST(PlantNodeEvents, StateChangedReportsOnlyChanges) {
     changes += loop.node.state_changed();
   }
   EXPECT_EQ(changes, 1) << "the step in which the fault starts";
-  ASSERT_TRUE(loop.node.on_payload({5, true, 0.15, loop.node.plant().time_ns() + 5'000'000}));
+  ASSERT_TRUE(
+      loop.node.on_payload(payload(5, true, 0.15, loop.node.plant().time_ns() + 5'000'000)));
   loop.step();
   changes = 0;
   for (int k = 0; k < 20; ++k) {
@@ -500,8 +516,9 @@ TEST(PlantNodeEvents, StateChangedReportsOnlyChanges) {
 TEST(PlantNodeFailsafe, DescendsSlowlyAndLevelWithPayloadAndRotorFaults) {
   ClosedLoop loop;
   loop.zeta_ref << 0, 0, 1, 0, 0.3, -0.3;
-  ASSERT_TRUE(loop.node.on_payload({1, true, 0.150, 200'000'000}));
-  services::ScheduledFault f;
+  ASSERT_TRUE(loop.node.on_payload(payload(1, true, 0.150, 200'000'000)));
+  msg::FaultCommand f;
+  f.drag_ratio_gain = 1.0;
   f.actuator = 0;
   f.loss = 0.2;
   f.at_ns = 1'000'000'000;

@@ -1,7 +1,7 @@
 set(transport_test_defs AMSYS_BIN_DIR="${CMAKE_BINARY_DIR}/bin" AMSYS_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 
 amsys_add_gtest(test_transport_types LABEL transport
-  SOURCES test_types.cpp LIBS amsys_transport amsys_planning)
+  SOURCES test_types.cpp LIBS amsys_transport)
 target_compile_definitions(test_transport_types PRIVATE ${transport_test_defs})
 
 # Round trips between separate processes: the in-process writer on one vendor, amsys-topic echo

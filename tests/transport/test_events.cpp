@@ -272,7 +272,7 @@ INSTANTIATE_TEST_SUITE_P(AllDirections, LockstepHistory, ::testing::Range(0, 4),
 namespace {
 
 // The source timestamp a reader gets with each sample is the writer's clock at the write: the
-// supervisor tells its own delays from the writer's by it (services::HealthTracker).
+// supervisor tells its own delays from the writer's by it (runtime::HealthTracker).
 class SourceTimestamp : public ::testing::TestWithParam<int> {};
 
 std::int64_t realtime_ns() {

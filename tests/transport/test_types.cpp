@@ -6,7 +6,6 @@
 #include <sstream>
 
 #include "amsys/transport/message_json.hpp"
-#include "amsys/transport/trajectory_message.hpp"
 #include "amsys/transport/transport.hpp"
 #include "amsys/util/errors.hpp"
 #include "fill.hpp"
@@ -85,38 +84,3 @@ TEST(TransportTypes, VendorAndDomainFlagsAreChecked) {
   EXPECT_THROW(make_participant_config("fastdds", -1, "", "t"), UsageError);
   EXPECT_EQ(make_participant_config("cyclonedds", 232, "", "t").vendor, Vendor::cyclonedds);
 }
-
-namespace {
-
-// The planner's segments reach the controller and the recorder exactly: scenario times (whole
-// and decimal seconds) come back bit for bit, and every boundary value in its place.
-TEST(TrajectoryMessage, SegmentsRoundTripExactlyWithScenarioTimes) {
-  for (const double t0 : {0.0, 0.1, 5.0, 12.345, 60.0, 69.999}) {
-    for (const double duration : {0.5, 3.0, 6.0, 7.25}) {
-      amsys::planning::TrajectorySegment s;
-      s.t0_s = t0;
-      s.duration_s = duration;
-      for (int i = 0; i < 6; ++i) {
-        s.p0[i] = 0.1 * i - 0.3;
-        s.v0[i] = -0.01 * i;
-        s.a0[i] = 0.002 * i;
-        s.pf[i] = 1.0 + i;
-        s.vf[i] = 0.5 * i;
-        s.af[i] = -0.25 * i;
-      }
-      amsys::msg::TrajectorySegment m{};
-      amsys::transport::fill_segment(m, s);
-      const amsys::planning::TrajectorySegment back = amsys::transport::segment_from_message(m);
-      EXPECT_EQ(back.t0_s, t0);
-      EXPECT_EQ(back.duration_s, duration);
-      EXPECT_EQ(back.p0, s.p0);
-      EXPECT_EQ(back.v0, s.v0);
-      EXPECT_EQ(back.a0, s.a0);
-      EXPECT_EQ(back.pf, s.pf);
-      EXPECT_EQ(back.vf, s.vf);
-      EXPECT_EQ(back.af, s.af);
-    }
-  }
-}
-
-}  // namespace

@@ -3,7 +3,7 @@
 add_library(amsys_record src/sim_layout.cpp)
 target_include_directories(amsys_record PUBLIC include)
 target_compile_options(amsys_record PRIVATE ${AMSYS_WARNINGS})
-target_link_libraries(amsys_record PUBLIC amsys_sim_signals amsys_model amsys_planning amsys_transport
+target_link_libraries(amsys_record PUBLIC amsys_sim_signals amsys_runtime amsys_model amsys_planning amsys_transport
   amsys_util)
 
 add_executable(amsys-record src/main.cpp)

@@ -194,7 +194,7 @@ const ControllerOutput& Controller::step_from(const ControllerInput& in,
   if (!initialized_) reset(in.q_measured - p.estimator.measurement_bias);
 
   // 1. Estimator (q̂, q̇̂) with the generalized force of the last applied command; or the one
-  //    the estimator service computed the same way (services::EstimatorNode).
+  //    the estimator service computed the same way (runtime::EstimatorNode).
   const estimation::StateEstimate& est =
       external != nullptr ? *external : estimator_.update(in.q_measured, tau_applied_);
   const model::Vec8& q = est.q;

@@ -5,7 +5,7 @@
 
 #include "amsys/model/kinematics.hpp"
 #include "amsys/planning/kinematics.hpp"
-#include "amsys/transport/trajectory_message.hpp"
+#include "amsys/runtime/convert.hpp"
 #include "amsys/util/time.hpp"
 
 namespace amsys::record {
@@ -52,7 +52,8 @@ SimLayoutWriter::SimLayoutWriter(SimLayoutOptions options)
     metrics_ = std::make_unique<sim::MetricsAccumulator>(*options_.scenario, options_.u_min,
                                                          options_.u_max);
     // As planning::Planner starts: hold the initial ζ from t = 0.
-    trajectory_.add(planning::TrajectorySegment::hold(0.0, options_.scenario->initial_zeta));
+    plan_ = runtime::PlanAssembler(planning::Trajectory(
+        planning::TrajectorySegment::hold(0.0, options_.scenario->initial_zeta)));
   }
 }
 
@@ -157,23 +158,7 @@ void SimLayoutWriter::on(const msg::TrajectorySegment& m) {
   std::lock_guard lock(mutex_);
   if (finished_) return;
   ++counts_.trajectory_segments;
-  // As the controller takes plans: a plan replaces the reference once all of its segments are
-  // in, and an older plan than the one in use is ignored.
-  if (m.plan_id <= plan_id_) return;
-  auto& plan = partial_plans_[m.plan_id];
-  plan[m.segment_id] = m;
-  if (plan.size() < m.segment_count) return;
-  planning::Trajectory t;
-  try {
-    for (const auto& [id, s] : plan) {
-      t.add(transport::segment_from_message(s));  // as the controller converts it
-    }
-  } catch (const std::invalid_argument&) {
-    return;  // a plan no controller could use either
-  }
-  trajectory_ = std::move(t);
-  plan_id_ = m.plan_id;
-  partial_plans_.erase(partial_plans_.begin(), partial_plans_.upper_bound(plan_id_));
+  plan_.add(m);  // as the controller takes plans (runtime::PlanAssembler)
 }
 
 bool SimLayoutWriter::ready(std::uint64_t k) const {
@@ -266,12 +251,12 @@ void SimLayoutWriter::emit_next() {
   r.q_hat = vec<8>(last_estimate_->q);
   r.qd_hat = vec<8>(last_estimate_->qd);
 
-  if (trajectory_.empty()) {
+  if (plan_.trajectory().empty()) {
     r.reference.position.setConstant(kNan);
     r.reference.velocity.setConstant(kNan);
     r.reference.acceleration.setConstant(kNan);
   } else {
-    r.reference = trajectory_.sample(r.t_s);
+    r.reference = plan_.trajectory().sample(r.t_s);
   }
   const model::Pose ee_ref =
       model::end_effector_pose(options_.vehicle, q_of_zeta(r.reference.position));

@@ -27,6 +27,7 @@
 #include "amsys/model/params.hpp"
 #include "amsys/planning/scenario.hpp"
 #include "amsys/planning/trajectory.hpp"
+#include "amsys/runtime/convert.hpp"
 #include "amsys/sim/metrics.hpp"
 #include "amsys/sim/signals.hpp"
 #include "amsys/transport/messages.hpp"
@@ -130,9 +131,7 @@ class SimLayoutWriter {
   std::optional<msg::ControllerStatus> last_status_;
   std::uint64_t last_guard_clips_ = 0;
   std::deque<msg::PlantFaultState> fault_states_;  // by stamp; front: the one in force
-  planning::Trajectory trajectory_;
-  std::uint32_t plan_id_ = 0;  // plan in use (0: none yet)
-  std::map<std::uint32_t, std::map<std::uint32_t, msg::TrajectorySegment>> partial_plans_;
+  runtime::PlanAssembler plan_;  // the plan in use, taken as the controller takes it
 
   std::unique_ptr<sim::SignalRecorder> files_;
   std::unique_ptr<sim::MetricsAccumulator> metrics_;

@@ -1,11 +1,11 @@
-#include "amsys/services/diagnosis.hpp"
+#include "amsys/runtime/diagnosis.hpp"
 
 #include <Eigen/Dense>
 #include <cmath>
 
 #include "amsys/model/dynamics.hpp"
 
-namespace amsys::services {
+namespace amsys::runtime {
 namespace {
 constexpr int kRows[3] = {model::kZ, model::kTheta, model::kPhi};
 }
@@ -163,4 +163,4 @@ void FaultDiagnoser::update(double t, const model::Vec8& q_hat, const model::Vec
   }
 }
 
-}  // namespace amsys::services
+}  // namespace amsys::runtime

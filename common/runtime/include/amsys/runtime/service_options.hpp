@@ -10,7 +10,7 @@
 #include "amsys/planning/scenario.hpp"
 #include "amsys/util/cli.hpp"
 
-namespace amsys::services {
+namespace amsys::runtime {
 
 struct ServiceOptions {
   util::CommonOptions common;
@@ -38,4 +38,4 @@ std::optional<planning::Scenario> load_scenario_if_given(const ServiceOptions& o
 // scheduling goes on); a core this machine does not have is a UsageError.
 void apply_scheduling(const ServiceOptions& o);
 
-}  // namespace amsys::services
+}  // namespace amsys::runtime

@@ -23,7 +23,8 @@ inline Vec6 table1_u_max() {
 }
 
 // Error statistics over a time window. The end-effector error is ‖FK(true q) − FK(q_r)‖ with
-// q_r = [ζ_r, θ = 0, φ = 0] (CONTROL.md §8); the orientation error is the angle of R_eᵀ R_e,r.
+// q_r = [ζ_r, θ = 0, φ = 0] (docs/control.md, "8. Scenario, matrix and figures"); the orientation
+// error is the angle of R_eᵀ R_e,r.
 struct ErrorStats {
   std::size_t samples = 0;
   double ee_rms_m = 0.0;
@@ -41,8 +42,8 @@ struct PhaseMetrics {
 };
 
 // After an event: the time until the 0.5 s moving RMS of the end-effector error drops below a
-// threshold and stays there until the next event or goal start (CONTROL.md §8). nullopt: not
-// back under it by then.
+// threshold and stays there until the next event or goal start (docs/control.md, "8. Scenario,
+// matrix and figures"). nullopt: not back under it by then.
 struct RecoveryMetrics {
   std::string event;
   double time_s = 0.0;

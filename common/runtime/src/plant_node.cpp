@@ -1,18 +1,21 @@
-#include "amsys/services/plant_node.hpp"
+#include "amsys/runtime/plant_node.hpp"
 
 #include <algorithm>
 #include <cmath>
 
 #include "amsys/model/actuators.hpp"
 #include "amsys/model/dynamics.hpp"
+#include "amsys/runtime/convert.hpp"
+#include "amsys/runtime/refusals.hpp"
 #include "amsys/util/time.hpp"
 
-namespace amsys::services {
+namespace amsys::runtime {
 
 namespace {
 
-// The + layout of CONTROL.md 1.3 under the nominal allocation: rotor j at angle -90 j degrees;
-// [T, m_x, m_y, m_z] = [sum F, d (F4 - F2), d (F3 - F1), gamma (F1 - F2 + F3 - F4)].
+// The + layout (docs/model.md, "7.1 N and the rotor layout") under the nominal allocation: rotor j
+// at angle -90 j degrees; [T, m_x, m_y, m_z] = [sum F, d (F4 - F2), d (F3 - F1), gamma (F1 - F2 +
+// F3 - F4)].
 model::Vec6 rotor_inverse(const model::VehicleParams& nominal, double thrust, double mx, double my,
                           double mz) {
   const double d = nominal.d;
@@ -79,6 +82,22 @@ model::Vec6 failsafe_command(const model::VehicleParams& nominal, const Failsafe
   return u;
 }
 
+model::PlantOptions plant_options(const planning::Scenario* scenario, double rate_hz,
+                                  std::uint64_t seed, bool noise, int substeps) {
+  model::PlantOptions p;
+  p.dt = 1.0 / rate_hz;
+  p.substeps = std::max(1, substeps);
+  p.seed = seed;
+  p.noise = noise && (scenario == nullptr || scenario->noise.enabled);
+  if (scenario != nullptr) {
+    p.noise_mean = model::Vec8::Constant(scenario->noise.mean);
+    p.noise_std = model::Vec8::Constant(scenario->noise.stddev);
+    const auto& z = scenario->initial_zeta;
+    p.q0 << z[0], z[1], z[2], z[3], 0.0, 0.0, z[4], z[5];
+  }
+  return p;
+}
+
 bool command_valid(const model::VehicleParams& params, const model::Vec6& u) {
   for (int j = 0; j < 6; ++j) {
     if (!std::isfinite(u[j]) || u[j] < params.u_min[j] || u[j] > params.u_max[j]) return false;
@@ -109,22 +128,25 @@ bool PlantNode::on_command(const model::Vec6& u, double now_s) {
   return true;
 }
 
-bool PlantNode::on_fault(const ScheduledFault& f) {
-  const double start_s = f.at_ns < 0 ? plant_.time() : util::seconds(f.at_ns);
-  if (f.actuator > 5 || f.action > 2) {
+PlantNode::CommandVerdict PlantNode::on_command(const msg::ActuatorCommand& c, bool lockstep) {
+  if (lockstep && c.measurement_seq != plant_.last().seq) return CommandVerdict::stale;
+  if (!lockstep && c.stamp_ns > plant_.time_ns()) return CommandVerdict::from_future;
+  const double now = lockstep ? plant_.time() : util::plant_seconds(c.stamp_ns);
+  if (!on_command(to_vector<6>(c.u), now)) return CommandVerdict::invalid;
+  answered_seq_ = c.measurement_seq;
+  have_answer_ = true;
+  return CommandVerdict::accepted;
+}
+
+bool PlantNode::on_fault(const msg::FaultCommand& f) {
+  using msg::FaultAction;
+  if (f.actuator > 5 || f.action > static_cast<std::uint8_t>(FaultAction::clear_all)) {
     ++refused_events_;
     return false;
   }
-  if (f.action == 0) {
-    model::FaultSpec spec;
-    spec.actuator = static_cast<model::Actuator>(f.actuator);
-    spec.loss = f.loss;
-    spec.drag_ratio_gain = f.drag_ratio_gain;
-    spec.start_s = start_s;
-    spec.ramp_s = util::seconds(f.ramp_ns);
-    spec.duration_s = util::seconds(f.duration_ns);
+  if (f.action == static_cast<std::uint8_t>(FaultAction::inject)) {
     try {
-      plant_.inject_fault(spec);
+      plant_.inject_fault(fault_spec(f, plant_.time()));
     } catch (const std::invalid_argument&) {
       ++refused_events_;
       return false;
@@ -134,9 +156,9 @@ bool PlantNode::on_fault(const ScheduledFault& f) {
       ++refused_events_;
       return false;
     }
-    ScheduledFault c = f;
+    msg::FaultCommand c = f;
     if (c.at_ns < 0) c.at_ns = plant_.time_ns();
-    // Kept in time order; applied before the step that starts at or after it (as amsys-sim).
+    // Kept in time order; applied before the step that starts at or after it.
     auto it = std::upper_bound(pending_clears_.begin(), pending_clears_.end(), c,
                                [](const auto& a, const auto& b) { return a.at_ns < b.at_ns; });
     pending_clears_.insert(it, c);
@@ -146,13 +168,14 @@ bool PlantNode::on_fault(const ScheduledFault& f) {
   return true;
 }
 
-bool PlantNode::on_payload(const ScheduledPayload& p) {
-  if (p.attach && !(p.mass_kg > 0.0 && p.mass_kg <= 1.0)) {
+bool PlantNode::on_payload(const msg::PayloadEvent& p) {
+  const bool attach = p.action == static_cast<std::uint8_t>(msg::PayloadAction::attach);
+  if (attach && !(p.mass_kg > 0.0 && p.mass_kg <= 1.0)) {
     ++refused_events_;
     return false;
   }
   const double t = p.at_ns < 0 ? plant_.time() : util::seconds(p.at_ns);
-  if (p.attach) {
+  if (attach) {
     plant_.schedule_payload_attach(t, p.mass_kg);
   } else {
     plant_.schedule_payload_release(t);
@@ -166,8 +189,8 @@ void PlantNode::apply_due_events() {
   const std::int64_t now = plant_.time_ns();
   std::size_t n = 0;
   while (n < pending_clears_.size() && pending_clears_[n].at_ns <= now) {
-    const ScheduledFault& c = pending_clears_[n];
-    if (c.action == 2) {
+    const msg::FaultCommand& c = pending_clears_[n];
+    if (c.action == static_cast<std::uint8_t>(msg::FaultAction::clear_all)) {
       plant_.clear_all_faults();
     } else {
       plant_.clear_fault(static_cast<model::Actuator>(c.actuator));
@@ -179,35 +202,36 @@ void PlantNode::apply_due_events() {
 
 const model::PlantSample& PlantNode::step(double now_s, bool use_failsafe) {
   apply_due_events();
-  const FailsafeMode before = mode_;
+  const msg::FailsafeState before = mode_;
   if (use_failsafe && have_command_) {
     // In plant time the age is a whole number of periods: compare at 1 ns below, so that the
     // rounding of nanoseconds to seconds does not decide whether the deadline has come.
     const double age = now_s - last_command_s_ + 1e-9;
     if (age >= options_.command_deadline_s) {
-      if (mode_ == FailsafeMode::normal) {
+      if (mode_ == msg::FailsafeState::normal) {
         ++missed_;
-        mode_ = FailsafeMode::holding;
+        mode_ = msg::FailsafeState::holding;
         // Hold what was applied last: the last valid command, or the blend if the commands
         // stopped again while coming back from a safe descent (no jump either way).
         hold_u_ = applied_;
         resume_started_s_ = -1.0;
       }
-      if (mode_ == FailsafeMode::holding && age >= options_.command_deadline_s + options_.grace_s) {
-        mode_ = FailsafeMode::safe_descent;
+      if (mode_ == msg::FailsafeState::holding &&
+          age >= options_.command_deadline_s + options_.grace_s) {
+        mode_ = msg::FailsafeState::safe_descent;
         failsafe_state_ = failsafe_start(params_, options_, plant_.last().q_true, u_filtered_);
         ++failsafe_entries_;
       }
-    } else if (mode_ != FailsafeMode::normal) {
+    } else if (mode_ != msg::FailsafeState::normal) {
       // Commands are back: blend from what the failsafe applied, so no input jumps.
-      if (mode_ == FailsafeMode::safe_descent) resume_started_s_ = now_s;
-      mode_ = FailsafeMode::normal;
+      if (mode_ == msg::FailsafeState::safe_descent) resume_started_s_ = now_s;
+      mode_ = msg::FailsafeState::normal;
     }
   }
   model::Vec6 u = last_valid_;
-  if (mode_ == FailsafeMode::holding) {
+  if (mode_ == msg::FailsafeState::holding) {
     u = hold_u_;
-  } else if (mode_ == FailsafeMode::safe_descent) {
+  } else if (mode_ == msg::FailsafeState::safe_descent) {
     failsafe_u_ = failsafe_command(params_, options_, plant_.last().q_true, plant_.last().qd_true,
                                    plant_.options().dt, failsafe_state_);
     u = failsafe_u_;
@@ -235,4 +259,48 @@ std::uint64_t PlantNode::clip_count() const {
   return total;
 }
 
-}  // namespace amsys::services
+msg::PlantFaultState PlantNode::fault_state(std::uint64_t seq) const {
+  const model::PlantSample& y = plant_.last();
+  msg::PlantFaultState s{};
+  s.seq = seq;
+  s.stamp_ns = y.stamp_ns;
+  s.thrust_efficiency = y.gains.thrust_efficiency;
+  s.drag_ratio_gain = y.gains.drag_ratio_gain;
+  s.torque_efficiency = y.gains.torque_efficiency;
+  s.payload_attached = y.payload_attached;
+  s.payload_mass_kg = y.payload_attached ? plant_.payload_mass() : 0.0;
+  s.failsafe = static_cast<std::uint8_t>(mode_);
+  s.last_command_id = last_command_id_;
+  s.refused_commands = static_cast<std::uint32_t>(refused_);
+  s.missed_deadlines = static_cast<std::uint32_t>(missed_);
+  s.clip_count = static_cast<std::uint32_t>(clip_count());
+  return s;
+}
+
+std::string FailsafeLog::after_step(const PlantNode& node, double t_s) {
+  using msg::FailsafeState;
+  const FailsafeState mode = node.failsafe_mode();
+  if (mode == last_) return {};
+  const FailsafeState was = last_;
+  last_ = mode;
+  if (mode == FailsafeState::holding) {
+    const std::uint64_t holds = node.missed_deadlines();
+    hold_logged_ = worth_logging(holds);
+    if (!hold_logged_) return {};
+    return fmt::format(
+        "command deadline missed at t={:.3f} s: holding the last valid command (holds so far: {})",
+        t_s, holds);
+  }
+  if (mode == FailsafeState::safe_descent) {
+    const FailsafeOptions& o = node.failsafe_options();
+    return fmt::format("no valid command for {:.0f} ms at t={:.3f} s: failsafe safe descent",
+                       1e3 * (o.command_deadline_s + o.grace_s), t_s);
+  }
+  if (was == FailsafeState::safe_descent) {
+    return fmt::format("commands are back at t={:.3f} s: leaving the safe descent", t_s);
+  }
+  if (hold_logged_) return fmt::format("commands are back at t={:.3f} s: hold ended", t_s);
+  return {};
+}
+
+}  // namespace amsys::runtime

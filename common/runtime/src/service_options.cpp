@@ -1,4 +1,4 @@
-#include "amsys/services/service_options.hpp"
+#include "amsys/runtime/service_options.hpp"
 
 #include <thread>
 
@@ -6,7 +6,7 @@
 #include "amsys/util/logging.hpp"
 #include "amsys/util/system.hpp"
 
-namespace amsys::services {
+namespace amsys::runtime {
 
 void add_service_options(CLI::App& app, ServiceOptions& o, bool scenario, bool vehicle,
                          bool controller) {
@@ -91,4 +91,4 @@ void apply_scheduling(const ServiceOptions& o) {
   }
 }
 
-}  // namespace amsys::services
+}  // namespace amsys::runtime

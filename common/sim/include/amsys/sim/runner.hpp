@@ -12,6 +12,10 @@
 #include "amsys/model/plant.hpp"
 #include "amsys/planning/planner.hpp"
 #include "amsys/planning/scenario.hpp"
+#include "amsys/runtime/controller_node.hpp"
+#include "amsys/runtime/estimator_node.hpp"
+#include "amsys/runtime/planner_node.hpp"
+#include "amsys/runtime/plant_node.hpp"
 #include "amsys/sim/metrics.hpp"
 #include "amsys/sim/signals.hpp"
 #include "amsys/sim/step_record.hpp"
@@ -30,15 +34,13 @@ struct RunOptions {
   std::function<void(double)> progress;
 };
 
-// The arm geometry of the closed-form IK, from the vehicle; throws ConfigError when the vehicle's
-// DH table is not the topology the closed form assumes (CONTROL.md §3, checked by the model's FK).
-planning::ArmGeometry arm_geometry(const model::VehicleParams& params);
-
-// The whole closed loop in one process, stepped like the distributed lockstep mode: at step k the
-// plant's measurement k (plant time t_k = k / rate) and the reference ζ_r(t_k) go to the
-// controller, whose command is held over [t_k, t_k+1] by the plant. Faults and payload events are
-// handed to the plant up front with their plant times (it applies them at the first integration
-// step starting at or after them). Deterministic for a seed.
+// The whole closed loop in one process: the nodes the services run (amsys/runtime/), connected
+// in process in the order of the distributed lockstep mode (docs/architecture.md, "One diagram:
+// services and amsys-sim"). The scenario's schedule goes to the planner and the plant as the
+// supervisor publishes it; the planner's plans reach the controller as segment messages. At step
+// k the plant's measurement k (plant time t_k = k / rate) goes to the estimator, its estimate to
+// the controller, whose command goes to the estimator and the plant, which holds it over
+// [t_k, t_k+1]. Deterministic for a seed; equal to the services in lockstep by construction.
 class ScenarioRunner {
  public:
   ScenarioRunner(const planning::Scenario& scenario, const model::VehicleParams& vehicle,
@@ -55,9 +57,10 @@ class ScenarioRunner {
   std::uint64_t steps_total() const { return steps_; }
   const StepRecord& last_record() const { return record_; }
   const MetricsAccumulator& metrics() const { return metrics_; }
-  const planning::Planner& planner() const { return planner_; }
-  const model::PlantCore& plant() const { return plant_; }
-  const control::Controller& controller() const { return controller_; }
+  const planning::Planner& planner() const { return planner_.planner(); }
+  const runtime::PlantNode& plant_node() const { return plant_; }
+  const model::PlantCore& plant() const { return plant_.plant(); }
+  const control::Controller& controller() const { return controller_.controller(); }
   const planning::Scenario& scenario() const { return scenario_; }
   std::uint64_t seed() const { return seed_; }
   // Goes into metrics.json as "run" (profile, seed, noise, faults, scenario; add file names).
@@ -68,17 +71,19 @@ class ScenarioRunner {
   static Vec6 controller_u_max();
 
  private:
+  void record_step(const model::PlantSample& y, const msg::StateEstimate& est);
+
   planning::Scenario scenario_;
   model::VehicleParams vehicle_;
   RunOptions options_;
   std::uint64_t seed_;
-  planning::Planner planner_;
-  model::PlantCore plant_;
-  control::Controller controller_;
+  std::shared_ptr<const control::ControllerDesign> design_;
+  runtime::PlannerService planner_;
+  runtime::PlantNode plant_;
+  runtime::EstimatorService estimator_;
+  runtime::ControllerService controller_;
   MetricsAccumulator metrics_;
   std::unique_ptr<SignalRecorder> recorder_;
-  std::vector<planning::ScenarioEvent> clears_;  // fault_clear events, applied between steps
-  std::size_t next_clear_ = 0;
   std::uint64_t steps_ = 0;
   std::uint64_t k_ = 0;
   double dt_ = 1e-3;

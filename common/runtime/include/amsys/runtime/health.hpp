@@ -6,19 +6,10 @@
 #include <cstdint>
 #include <string>
 
-namespace amsys::services {
+#include "amsys/runtime/convert.hpp"
+#include "amsys/transport/messages.hpp"
 
-enum class ServiceKind : std::uint8_t {
-  plant = 0,
-  estimator = 1,
-  planner = 2,
-  controller = 3,
-  supervisor = 4
-};
-inline constexpr int kServiceCount = 5;
-const char* service_name(ServiceKind s);
-
-enum class HealthLevel : std::uint8_t { ok = 0, degraded = 1, lost = 2 };
+namespace amsys::runtime {
 
 struct HealthOptions {
   double stale_s = 0.1;            // periodic output silent this long (100 periods): lost
@@ -30,7 +21,7 @@ struct HealthOptions {
 };
 
 struct ServiceHealth {
-  HealthLevel level = HealthLevel::lost;
+  msg::HealthState level = msg::HealthState::lost;
   std::uint32_t missed_deadlines = 0;
   std::uint32_t liveliness_lost = 0;
   std::string last_error = "not seen yet";
@@ -41,17 +32,17 @@ class HealthTracker {
  public:
   explicit HealthTracker(const HealthOptions& options = {});
   // `periodic`: the service publishes at the control rate (plant, estimator, controller).
-  void on_sample(ServiceKind s, double now_s);
+  void on_sample(msg::ServiceId s, double now_s);
   // The same, with the writer's clock at the write (SampleInfo::source_ns, in seconds): the
   // deadline events since the previous sample stand only if the writer's own gap between the
   // two samples exceeds the deadline.
-  void on_sample(ServiceKind s, double now_s, double source_s);
-  void on_deadline_missed(ServiceKind s, double now_s);
-  void on_liveliness(ServiceKind s, int alive_writers, double now_s);
-  void mark_ok(ServiceKind s, double now_s);  // the supervisor itself
-  const ServiceHealth& evaluate(ServiceKind s, double now_s);
+  void on_sample(msg::ServiceId s, double now_s, double source_s);
+  void on_deadline_missed(msg::ServiceId s, double now_s);
+  void on_liveliness(msg::ServiceId s, int alive_writers, double now_s);
+  void mark_ok(msg::ServiceId s, double now_s);  // the supervisor itself
+  const ServiceHealth& evaluate(msg::ServiceId s, double now_s);
   // Deadline events taken back so far (the observer's delays, not the writer's).
-  std::uint64_t withdrawn_misses(ServiceKind s) const {
+  std::uint64_t withdrawn_misses(msg::ServiceId s) const {
     return entries_[static_cast<int>(s)].withdrawn;
   }
 
@@ -67,11 +58,12 @@ class HealthTracker {
     std::uint64_t withdrawn = 0;
     ServiceHealth health;
   };
-  static bool periodic(ServiceKind s) {
-    return s == ServiceKind::plant || s == ServiceKind::estimator || s == ServiceKind::controller;
+  static bool periodic(msg::ServiceId s) {
+    return s == msg::ServiceId::plant || s == msg::ServiceId::estimator ||
+           s == msg::ServiceId::controller;
   }
   HealthOptions options_;
   std::array<Entry, kServiceCount> entries_{};
 };
 
-}  // namespace amsys::services
+}  // namespace amsys::runtime

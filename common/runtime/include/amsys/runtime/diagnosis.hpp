@@ -20,7 +20,7 @@
 #include "amsys/model/params.hpp"
 #include "amsys/model/types.hpp"
 
-namespace amsys::services {
+namespace amsys::runtime {
 
 struct DiagnosisOptions {
   // Tuned on the in-process closed loop (tests/services/test_core_diagnosis.cpp): fault-free, the
@@ -85,4 +85,4 @@ class FaultDiagnoser {
   DiagnosisResult result_;
 };
 
-}  // namespace amsys::services
+}  // namespace amsys::runtime

@@ -1,18 +1,21 @@
 #pragma once
 // The plant service's core, without DDS: the model plant (common/model) plus what a real vehicle
 // does around it: it refuses bad commands, applies scheduled faults and payload events at their
-// plant time, and falls back to a documented failsafe when commands stop (DESIGN.md, "Failures").
+// plant time, and falls back to a documented failsafe when commands stop (docs/architecture.md,
+// "Failsafe"). Its inputs and outputs are the messages of amsys/transport/messages.hpp: the plant
+// service wires them to topics, amsys-sim to the other nodes in process.
 
 #include <array>
 #include <cstdint>
 #include <optional>
+#include <string>
 #include <vector>
 
 #include "amsys/model/plant.hpp"
+#include "amsys/planning/scenario.hpp"
+#include "amsys/transport/messages.hpp"
 
-namespace amsys::services {
-
-enum class FailsafeMode : std::uint8_t { normal = 0, holding = 1, safe_descent = 2 };
+namespace amsys::runtime {
 
 struct FailsafeOptions {
   double command_deadline_s = 3e-3;  // 3 control periods: a command older than this is missed
@@ -61,26 +64,14 @@ model::Vec6 failsafe_command(const model::VehicleParams& nominal, const Failsafe
                              const model::Vec8& q, const model::Vec8& qd, double dt,
                              FailsafeState& state);
 
+// The plant's options, as the plant service and amsys-sim both build them: the period of
+// `rate_hz`; with a scenario, its noise (on only if `noise` and the scenario's is enabled) and its
+// initial configuration, else the vehicle file's noise and the hover at z = 1 m.
+model::PlantOptions plant_options(const planning::Scenario* scenario, double rate_hz,
+                                  std::uint64_t seed, bool noise, int substeps);
+
 // A command is valid when every entry is finite and inside the physical limits of the vehicle.
 bool command_valid(const model::VehicleParams& params, const model::Vec6& u);
-
-struct ScheduledFault {
-  std::uint32_t command_id = 0;
-  std::uint8_t action = 0;    // 0 inject, 1 clear one, 2 clear all (msg::FaultAction)
-  std::uint8_t actuator = 0;  // 0..5
-  double loss = 0.0;
-  double drag_ratio_gain = 1.0;
-  std::int64_t at_ns = -1;  // < 0: at once
-  std::int64_t ramp_ns = 0;
-  std::int64_t duration_ns = 0;
-};
-
-struct ScheduledPayload {
-  std::uint32_t command_id = 0;
-  bool attach = true;
-  double mass_kg = 0.0;
-  std::int64_t at_ns = -1;
-};
 
 class PlantNode {
  public:
@@ -91,9 +82,20 @@ class PlantNode {
   // service passes plant time: in realtime the stamp of the measurement the command answers).
   // Refused and counted if invalid: the last valid command stands. Returns accepted.
   bool on_command(const model::Vec6& u, double now_s);
-  // Fault and payload commands; refused (counted, returns false) if their values are unusable.
-  bool on_fault(const ScheduledFault& f);
-  bool on_payload(const ScheduledPayload& p);
+  // A command from the wire. Lockstep: only the answer to the last measurement is taken (an
+  // answer to an earlier one is stale). Realtime: the command is as old as the measurement it
+  // answers, in plant time (a stall of this process then does not pass for a late controller);
+  // one stamped ahead of plant time answers no measurement of this plant (a controller still
+  // answering a previous plant run) and is refused.
+  enum class CommandVerdict : std::uint8_t { accepted, stale, from_future, invalid };
+  CommandVerdict on_command(const msg::ActuatorCommand& c, bool lockstep);
+  // Lockstep: whether the command answering measurement `seq` has been taken.
+  bool answered(std::uint64_t seq) const { return have_answer_ && answered_seq_ == seq; }
+
+  // Fault and payload commands, applied at their plant time (at once when at_ns < 0); refused
+  // (counted, returns false) if their values are unusable.
+  bool on_fault(const msg::FaultCommand& f);
+  bool on_payload(const msg::PayloadEvent& p);
 
   // One control period. `now_s` is the clock the command times were given in; the failsafe
   // engages when the last valid command is older than the deadline (realtime). In lockstep,
@@ -102,7 +104,7 @@ class PlantNode {
 
   const model::PlantSample& last() const { return plant_.last(); }
   const model::PlantCore& plant() const { return plant_; }
-  FailsafeMode failsafe_mode() const { return mode_; }
+  msg::FailsafeState failsafe_mode() const { return mode_; }
   const FailsafeState& failsafe_state() const { return failsafe_state_; }
   std::uint64_t refused_commands() const { return refused_; }
   std::uint64_t refused_events() const { return refused_events_; }
@@ -115,6 +117,11 @@ class PlantNode {
   // before the first step): the plant then publishes its fault state at once.
   bool state_changed() const { return changed_; }
   const model::Vec6& applied_command() const { return applied_; }
+  const model::VehicleParams& vehicle() const { return params_; }
+  const FailsafeOptions& failsafe_options() const { return options_; }
+
+  // The plant's fault state as published (applied gains, payload, failsafe, counters).
+  msg::PlantFaultState fault_state(std::uint64_t seq) const;
 
  private:
   void apply_due_events();
@@ -125,7 +132,7 @@ class PlantNode {
   model::Vec6 last_valid_;
   bool have_command_ = false;
   double last_command_s_ = 0.0;
-  FailsafeMode mode_ = FailsafeMode::normal;
+  msg::FailsafeState mode_ = msg::FailsafeState::normal;
   double missed_since_s_ = 0.0;
   FailsafeState failsafe_state_;
   model::Vec6 hold_u_ = model::Vec6::Zero();      // applied while holding
@@ -133,16 +140,31 @@ class PlantNode {
   model::Vec6 failsafe_u_ = model::Vec6::Zero();
   double resume_started_s_ = -1.0;
   model::Vec6 applied_ = model::Vec6::Zero();
-  std::vector<ScheduledFault> pending_clears_;  // reserved at start: no allocation per step
+  std::vector<msg::FaultCommand> pending_clears_;  // reserved at start: no allocation per step
   std::uint64_t refused_ = 0;
   std::uint64_t refused_events_ = 0;
   std::uint64_t missed_ = 0;
   std::uint64_t failsafe_entries_ = 0;
   std::uint32_t last_command_id_ = 0;
+  std::uint64_t answered_seq_ = 0;
+  bool have_answer_ = false;
   bool changed_ = true;
   bool event_received_ = false;
   model::ActuatorGains last_gains_;
   bool last_payload_ = false;
 };
 
-}  // namespace amsys::services
+// What the plant says of its failsafe, period by period (realtime): holds bridged within the
+// grace are routine on a preempted machine, so the first and every 100th are logged (every one is
+// counted and published); a safe descent and its end always are.
+class FailsafeLog {
+ public:
+  // After a step at plant time t_s: the line to log for a change of failsafe state, or "".
+  std::string after_step(const PlantNode& node, double t_s);
+
+ private:
+  msg::FailsafeState last_ = msg::FailsafeState::normal;
+  bool hold_logged_ = false;
+};
+
+}  // namespace amsys::runtime

@@ -1,0 +1,213 @@
+#include "amsys/runtime/plant_loop.hpp"
+
+#include <thread>
+
+#include "amsys/runtime/convert.hpp"
+#include "amsys/runtime/refusals.hpp"
+#include "amsys/util/logging.hpp"
+#include "amsys/util/time.hpp"
+
+namespace amsys::runtime {
+
+using namespace std::chrono_literals;
+
+PlantLoop::PlantLoop(PlantNode& node, PlantPort port, PlantLoopOptions options)
+    : node_(node), port_(std::move(port)), options_(options) {}
+
+void PlantLoop::on_command(const msg::ActuatorCommand& c) {
+  std::lock_guard lock(mutex_);
+  if (options_.lockstep && !started_) {
+    ++counts_.stale_commands;  // no measurement is out yet: it answers none of this run
+    return;
+  }
+  using Verdict = PlantNode::CommandVerdict;
+  switch (node_.on_command(c, options_.lockstep)) {
+    case Verdict::stale:
+      ++counts_.stale_commands;  // an answer to an earlier measurement, re-sent
+      return;
+    case Verdict::from_future:
+      if (worth_logging(++counts_.future_commands)) {
+        spdlog::warn(
+            "refused command answering no measurement of this plant: stamp {} ns is ahead of "
+            "plant time {} ns (refused so far: {})",
+            c.stamp_ns, node_.plant().time_ns(), counts_.future_commands);
+      }
+      return;
+    case Verdict::invalid:
+      if (worth_logging(++counts_.refused_commands)) {
+        spdlog::warn(
+            "refused command answering measurement {}: NaN, Inf or outside the physical limits "
+            "(refused so far: {})",
+            c.measurement_seq, node_.refused_commands());
+      }
+      return;
+    case Verdict::accepted:
+      break;
+  }
+  if (!options_.lockstep || lockstep_done()) return;
+  // Lockstep: the answer to the measurement out there. Step and publish the next one here, in
+  // the thread that brought the command, unless the plant's thread must first wait for the
+  // readers' acknowledgments.
+  step_and_publish(false);
+  if (!lockstep_done() && counts_.steps % options_.ack_every != 0) {
+    port_.publish(node_.last());
+  } else {
+    main_turn_ = true;
+  }
+  cv_.notify_all();
+}
+
+void PlantLoop::on_fault(const msg::FaultCommand& f) {
+  std::lock_guard lock(mutex_);
+  if (node_.on_fault(f)) {
+    ++events_received_;
+    spdlog::info("fault command {}: {} {} loss {:.3f} at {} ns", f.command_id,
+                 f.action == static_cast<std::uint8_t>(msg::FaultAction::inject)  ? "inject"
+                 : f.action == static_cast<std::uint8_t>(msg::FaultAction::clear) ? "clear"
+                                                                                  : "clear all",
+                 planning::actuator_name(f.actuator), f.loss, f.at_ns);
+  } else {
+    spdlog::warn("refused fault command {} (unusable values)", f.command_id);
+  }
+  cv_.notify_all();
+}
+
+void PlantLoop::on_payload(const msg::PayloadEvent& p) {
+  std::lock_guard lock(mutex_);
+  const bool attach = p.action == static_cast<std::uint8_t>(msg::PayloadAction::attach);
+  if (node_.on_payload(p)) {
+    ++events_received_;
+    spdlog::info("payload event {}: {} {:.3f} kg at {} ns", p.command_id,
+                 attach ? "attach" : "release", p.mass_kg, p.at_ns);
+  } else {
+    spdlog::warn("refused payload event {} (unusable mass)", p.command_id);
+  }
+  cv_.notify_all();
+}
+
+bool PlantLoop::wait_until_ready(const std::function<bool(std::size_t)>& ready,
+                                 const std::function<bool()>& stop) {
+  std::unique_lock lock(mutex_);
+  while (!stop()) {
+    if (ready(events_received_)) return true;
+    cv_.wait_for(lock, 50ms);
+  }
+  return false;
+}
+
+void PlantLoop::publish_state() {
+  std::lock_guard lock(mutex_);
+  publish_state_locked();
+}
+
+void PlantLoop::publish_state_locked() {
+  port_.publish_state(node_.fault_state(state_seq_++));
+}
+
+void PlantLoop::step_and_publish(bool use_failsafe) {
+  node_.step(node_.plant().time(), use_failsafe);
+  ++counts_.steps;
+  const std::int64_t t_ns = node_.last().stamp_ns;
+  if (node_.state_changed() || t_ns - last_state_ns_ >= 100'000'000) {
+    publish_state_locked();
+    last_state_ns_ = t_ns;
+  }
+}
+
+void PlantLoop::run(const std::function<bool()>& stop) {
+  if (options_.lockstep) {
+    run_lockstep(stop);
+  } else {
+    run_realtime(stop);
+  }
+}
+
+void PlantLoop::run_lockstep(const std::function<bool()>& stop) {
+  std::unique_lock lock(mutex_);
+  started_ = true;
+  port_.publish(node_.last());
+  std::uint64_t seen = counts_.steps;
+  const auto give_up_tries = std::max<std::int64_t>(1, options_.give_up / options_.resend_after);
+  std::int64_t tries = 0;
+  while (!lockstep_done() && !stop()) {
+    if (main_turn_) {
+      // Pace the loop to its slowest reliable reader (the recorder), so that the histories never
+      // drop a sample a reader has not got yet. Not under the lock: the vendor's thread that takes
+      // the acknowledgments may also deliver the commands.
+      main_turn_ = false;
+      lock.unlock();
+      const bool acked = port_.wait_for_acks(options_.ack_timeout);
+      lock.lock();
+      if (!acked && worth_logging(++counts_.ack_timeouts)) {
+        spdlog::warn("lockstep: a reader did not acknowledge within {} s (times so far: {})",
+                     options_.ack_timeout.count(), counts_.ack_timeouts);
+      }
+      port_.publish(node_.last());
+      seen = counts_.steps;
+      tries = 0;
+      continue;
+    }
+    cv_.wait_for(lock, options_.resend_after,
+                 [&] { return main_turn_ || counts_.steps != seen || lockstep_done(); });
+    if (counts_.steps != seen) {
+      seen = counts_.steps;
+      tries = 0;
+      continue;
+    }
+    if (main_turn_ || lockstep_done() || stop()) continue;
+    if (++tries < give_up_tries) {
+      ++counts_.resends;  // the measurement or its answer seems lost: publish it again
+      port_.publish(node_.last());
+      continue;
+    }
+    ++counts_.lockstep_misses;
+    spdlog::warn(
+        "lockstep: no command for measurement {} in {} s; stepping with the last valid one "
+        "(misses: {})",
+        node_.last().seq, options_.give_up.count(), counts_.lockstep_misses);
+    step_and_publish(false);
+    if (!lockstep_done()) port_.publish(node_.last());
+    seen = counts_.steps;
+    tries = 0;
+  }
+}
+
+void PlantLoop::run_realtime(const std::function<bool()>& stop) {
+  const auto period = std::chrono::nanoseconds(util::nanoseconds(node_.plant().options().dt));
+  auto next = std::chrono::steady_clock::now();
+  while ((options_.steps == 0 || counts_.steps < options_.steps) && !stop()) {
+    std::this_thread::sleep_until(next);
+    next += period;
+    const auto now = std::chrono::steady_clock::now();
+    if (now > next) {
+      // Woken more than a period late (a preemption): no catch-up burst, which would hand the
+      // loop several measurements at once; plant time falls behind the wall clock.
+      ++counts_.overruns;
+      next = now;
+    }
+    std::lock_guard lock(mutex_);
+    step_and_publish(true);
+    port_.publish(node_.last());
+    const std::string line = failsafe_log_.after_step(node_, node_.last().t);
+    if (!line.empty()) spdlog::warn("{}", line);
+  }
+}
+
+std::string PlantLoop::summary() const {
+  std::lock_guard lock(mutex_);
+  const PlantLoopCounts& n = counts_;
+  return fmt::format(
+      "stopped at t={:.3f} s after {} steps: refused commands {}, missed deadlines {}, failsafe "
+      "entries {}, overruns {}, lockstep misses {}, re-sent measurements {}, acknowledgment "
+      "timeouts {}, commands from the future {}",
+      node_.plant().time(), n.steps, node_.refused_commands(), node_.missed_deadlines(),
+      node_.failsafe_entries(), n.overruns, n.lockstep_misses, n.resends, n.ack_timeouts,
+      n.future_commands);
+}
+
+PlantLoopCounts PlantLoop::counts() const {
+  std::lock_guard lock(mutex_);
+  return counts_;
+}
+
+}  // namespace amsys::runtime

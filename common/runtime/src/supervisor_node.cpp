@@ -1,0 +1,132 @@
+#include "amsys/runtime/supervisor_node.hpp"
+
+#include <algorithm>
+#include <cstring>
+
+#include "amsys/planning/scenario.hpp"
+#include "amsys/runtime/convert.hpp"
+#include "amsys/runtime/plant_node.hpp"
+#include "amsys/util/logging.hpp"
+#include "amsys/util/time.hpp"
+
+namespace amsys::runtime {
+
+SupervisorNode::SupervisorNode(const model::VehicleParams& vehicle, const HealthOptions& health,
+                               double end_s)
+    : vehicle_(vehicle), health_(health), diagnoser_(vehicle), end_s_(end_s) {
+  q_hat_[model::kZ] = 1.0;
+  last_level_.fill(msg::HealthState::lost);
+}
+
+std::string SupervisorNode::summary(double now_s) {
+  using msg::ServiceId;
+  HealthTracker& h = health_;
+  return fmt::format(
+      "stopped: missed deadlines plant {} estimator {} controller {}; deadline events taken "
+      "back as this process's own delay (the writer was on time): {} {} {}",
+      h.evaluate(ServiceId::plant, now_s).missed_deadlines,
+      h.evaluate(ServiceId::estimator, now_s).missed_deadlines,
+      h.evaluate(ServiceId::controller, now_s).missed_deadlines,
+      h.withdrawn_misses(ServiceId::plant), h.withdrawn_misses(ServiceId::estimator),
+      h.withdrawn_misses(ServiceId::controller));
+}
+
+double SupervisorNode::plant_time_s() const {
+  return util::seconds(plant_ns_);
+}
+
+void SupervisorNode::on_measurement(const msg::Measurement& m, double now_s, double source_s) {
+  health_.on_sample(msg::ServiceId::plant, now_s, source_s);
+  plant_ns_ = std::max(plant_ns_, m.stamp_ns);
+}
+
+void SupervisorNode::on_estimate(const msg::StateEstimate& e, double now_s, double source_s) {
+  health_.on_sample(msg::ServiceId::estimator, now_s, source_s);
+  if (!all_finite(e.q)) return;
+  q_hat_ = to_vector<8>(e.q);
+  have_estimate_ = true;
+}
+
+void SupervisorNode::on_command(const msg::ActuatorCommand& c, double now_s, double source_s) {
+  health_.on_sample(msg::ServiceId::controller, now_s, source_s);
+  // What the plant refuses does not act on the vehicle: not a diagnosis input.
+  if (!command_valid(vehicle_, to_vector<6>(c.u))) return;
+  u_ = to_vector<6>(c.u);
+  have_command_ = true;
+}
+
+void SupervisorNode::on_segment(double now_s) {
+  health_.on_sample(msg::ServiceId::planner, now_s);
+}
+
+void SupervisorNode::on_plant_state(const msg::PlantFaultState& s) {
+  payload_ = s.payload_attached;
+  payload_kg_ = s.payload_mass_kg;
+}
+
+void SupervisorNode::on_status(const msg::ControllerStatus& s) {
+  if (!have_estimate_ || !have_command_ || !all_finite(s.tau_dis)) return;
+  diagnoser_.update(util::seconds(s.stamp_ns), q_hat_, to_vector<8>(s.tau_dis), u_, payload_,
+                    payload_kg_);
+}
+
+void SupervisorNode::on_deadline_missed(msg::ServiceId s, double now_s) {
+  if (scenario_over()) return;  // the streams stop by design at the scenario's end
+  health_.on_deadline_missed(s, now_s);
+}
+
+void SupervisorNode::on_liveliness(msg::ServiceId s, int alive_writers, double now_s) {
+  health_.on_liveliness(s, alive_writers, now_s);
+}
+
+const SupervisorNode::Report& SupervisorNode::tick(double now_s) {
+  Report& r = report_;
+  r.info.clear();
+  r.warnings.clear();
+  health_.mark_ok(msg::ServiceId::supervisor, now_s);
+  for (int i = 0; i < kServiceCount; ++i) {
+    const auto s = static_cast<msg::ServiceId>(i);
+    const ServiceHealth& h = health_.evaluate(s, now_s);
+    msg::Health& out = r.health[static_cast<std::size_t>(i)];
+    out = msg::Health{};
+    out.service_id = static_cast<std::uint8_t>(i);
+    out.seq = seq_;
+    out.stamp_ns = plant_ns_;
+    out.state = static_cast<std::uint8_t>(h.level);
+    out.missed_deadlines = h.missed_deadlines;
+    out.liveliness_lost = h.liveliness_lost;
+    const bool ok = h.level == msg::HealthState::ok;
+    std::strncpy(out.last_error.data(), ok ? "" : h.last_error.c_str(), out.last_error.size() - 1);
+    if (h.level != last_level_[static_cast<std::size_t>(i)]) {
+      r.info.push_back(fmt::format("{}: {}{}{}", service_name(s), health_name(h.level),
+                                   ok ? "" : " - ", ok ? "" : h.last_error));
+      last_level_[static_cast<std::size_t>(i)] = h.level;
+    }
+  }
+  const DiagnosisResult& d = diagnoser_.result();
+  msg::FaultDiagnosis& diag = r.diagnosis;
+  diag.seq = seq_;
+  diag.stamp_ns = plant_ns_;
+  for (std::size_t j = 0; j < 6; ++j) {
+    diag.faulty[j] = d.faulty[j];
+    diag.estimated_loss[j] = d.estimated_loss[j];
+    diag.detected_ns[j] = d.detected_t[j] < 0 ? -1 : util::nanoseconds(d.detected_t[j]);
+    if (!d.faulty[j] && reported_[j]) {
+      r.info.push_back(fmt::format("diagnosis: {} back to nominal (fault withdrawn)",
+                                   planning::actuator_name(static_cast<int>(j))));
+      reported_[j] = false;
+    }
+    if (d.faulty[j] && !reported_[j]) {
+      r.warnings.push_back(
+          fmt::format("diagnosis: {} has lost about {:.0f} % (detected at t={:.3f} s)",
+                      planning::actuator_name(static_cast<int>(j)), 100 * d.estimated_loss[j],
+                      d.detected_t[j]));
+      reported_[j] = true;
+    }
+  }
+  ++seq_;
+  plant_seen_ = plant_seen_ || last_level_[0] != msg::HealthState::lost;
+  return r;
+}
+
+}  // namespace amsys::runtime

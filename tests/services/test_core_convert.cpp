@@ -1,0 +1,200 @@
+// The one conversion between messages and core types (amsys/runtime/convert.hpp) and the message-
+// level nodes around it, without DDS: what the services and amsys-sim both rely on.
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "amsys/runtime/controller_node.hpp"
+#include "amsys/runtime/convert.hpp"
+#include "amsys/runtime/estimator_node.hpp"
+#include "amsys/runtime/planner_node.hpp"
+#include "amsys/runtime/plant_node.hpp"
+#include "amsys/util/time.hpp"
+#include "core_loop.hpp"
+
+using namespace amsys;
+
+// The planner's segments reach the controller and the recorder exactly: scenario times (whole
+// and decimal seconds) come back bit for bit, and every boundary value in its place.
+TEST(TrajectoryMessage, SegmentsRoundTripExactlyWithScenarioTimes) {
+  for (const double t0 : {0.0, 0.1, 5.0, 12.345, 60.0, 69.999}) {
+    for (const double duration : {0.5, 3.0, 6.0, 7.25}) {
+      planning::TrajectorySegment s;
+      s.t0_s = t0;
+      s.duration_s = duration;
+      for (int i = 0; i < 6; ++i) {
+        s.p0[i] = 0.1 * i - 0.3;
+        s.v0[i] = -0.01 * i;
+        s.a0[i] = 0.002 * i;
+        s.pf[i] = 1.0 + i;
+        s.vf[i] = 0.5 * i;
+        s.af[i] = -0.25 * i;
+      }
+      msg::TrajectorySegment m{};
+      runtime::fill_segment(m, s);
+      const planning::TrajectorySegment back = runtime::segment_from_message(m);
+      EXPECT_EQ(back.t0_s, t0);
+      EXPECT_EQ(back.duration_s, duration);
+      EXPECT_EQ(back.p0, s.p0);
+      EXPECT_EQ(back.v0, s.v0);
+      EXPECT_EQ(back.a0, s.a0);
+      EXPECT_EQ(back.pf, s.pf);
+      EXPECT_EQ(back.vf, s.vf);
+      EXPECT_EQ(back.af, s.af);
+    }
+  }
+}
+
+// The scenario's schedule as the supervisor publishes it: goals, then faults and payload events
+// in the scenario's order, one seq across all, command ids from 1001, actions by name.
+TEST(Schedule, PaperScenarioBecomesItsMessagesInOrder) {
+  const planning::Scenario sc =
+      planning::load_scenario(test::kRoot + "/deploy/scenarios/paper.yaml");
+  const runtime::Schedule s = runtime::scenario_schedule(sc);
+  ASSERT_EQ(s.goals.size(), sc.goals.size());
+  ASSERT_EQ(s.faults.size() + s.payloads.size(), sc.events.size());
+  for (std::size_t i = 0; i < s.goals.size(); ++i) {
+    EXPECT_EQ(s.goals[i].seq, i);
+    EXPECT_EQ(s.goals[i].goal_id, i + 1);
+    EXPECT_EQ(util::seconds(s.goals[i].start_ns), sc.goals[i].start_s);
+    EXPECT_EQ(runtime::goal_from_message(s.goals[i], 0.0).pose.rotation, sc.goals[i].pose.rotation);
+  }
+  std::size_t f = 0, p = 0;
+  std::uint32_t id = 1000;
+  for (const planning::ScenarioEvent& e : sc.events) {
+    const bool fault =
+        e.type == planning::EventType::kFault || e.type == planning::EventType::kFaultClear;
+    if (fault) {
+      const msg::FaultCommand& c = s.faults[f++];
+      EXPECT_EQ(c.command_id, ++id);
+      EXPECT_EQ(util::seconds(c.at_ns), e.time_s);
+      if (e.type == planning::EventType::kFault) {
+        EXPECT_EQ(c.action, static_cast<std::uint8_t>(msg::FaultAction::inject));
+        EXPECT_EQ(c.actuator, e.fault.actuator);
+        EXPECT_EQ(c.loss, e.fault.loss);
+        const model::FaultSpec spec = runtime::fault_spec(c, 0.0);
+        EXPECT_EQ(spec.start_s, e.time_s);
+        EXPECT_EQ(spec.loss, e.fault.loss);
+      }
+    } else {
+      const msg::PayloadEvent& m = s.payloads[p++];
+      EXPECT_EQ(m.command_id, ++id);
+      const bool attach = e.type == planning::EventType::kPayloadAttach;
+      EXPECT_EQ(m.action, static_cast<std::uint8_t>(attach ? msg::PayloadAction::attach
+                                                           : msg::PayloadAction::release));
+      EXPECT_EQ(m.mass_kg, e.payload_kg);
+    }
+  }
+  const runtime::Schedule none = runtime::scenario_schedule(sc, false, false);
+  EXPECT_TRUE(none.faults.empty());
+  EXPECT_TRUE(none.payloads.empty());
+  EXPECT_EQ(none.goals.size(), sc.goals.size());
+}
+
+// A fault command that says "at once" starts at the plant time given.
+TEST(Schedule, FaultAtOnceStartsAtPlantTime) {
+  msg::FaultCommand c{};
+  c.at_ns = -1;
+  c.loss = 0.2;
+  EXPECT_EQ(runtime::fault_spec(c, 12.5).start_s, 12.5);
+}
+
+// Plans come back as the planner made them; a newer plan replaces the one in use only once all of
+// its segments are in, an older one is ignored, one that does not form a trajectory is dropped.
+TEST(PlanAssembler, TakesCompletePlansNewestFirst) {
+  runtime::PlannerService planner(model::default_vehicle_params(), runtime::default_initial_zeta());
+  const planning::Scenario sc =
+      planning::load_scenario(test::kRoot + "/deploy/scenarios/paper.yaml");
+  const runtime::Schedule s = runtime::scenario_schedule(sc);
+  runtime::PlanAssembler a;
+  const auto first = planner.plan();
+  ASSERT_EQ(first.size(), 1u);
+  EXPECT_TRUE(a.add(first[0]));
+  std::string why;
+  const auto second = planner.on_goal(s.goals[0], why);
+  ASSERT_EQ(second.size(), 2u) << why;
+  EXPECT_FALSE(a.add(second[1])) << "incomplete";
+  EXPECT_EQ(a.plan_id(), 1u);
+  EXPECT_TRUE(a.add(second[0]));
+  EXPECT_EQ(a.plan_id(), 2u);
+  EXPECT_FALSE(a.add(first[0])) << "older";
+  for (const double t : {0.0, 5.0, 7.3, 11.0, 20.0}) {
+    const planning::ZetaReference want = planner.planner().sample(t);
+    const planning::ZetaReference got = a.trajectory().sample(t);
+    EXPECT_EQ(got.position, want.position) << t;
+    EXPECT_EQ(got.velocity, want.velocity) << t;
+    EXPECT_EQ(got.acceleration, want.acceleration) << t;
+  }
+  msg::TrajectorySegment bad = second[0];
+  bad.plan_id = 9;
+  bad.segment_count = 1;
+  bad.p0[0] = std::nan("");
+  EXPECT_FALSE(a.add(bad));
+  EXPECT_EQ(a.plans_dropped(), 1u);
+  EXPECT_EQ(a.plan_id(), 2u);
+}
+
+// A goal the arm cannot reach is refused and counted; the plan in use stays.
+TEST(PlannerService, UnreachableGoalIsRefused) {
+  runtime::PlannerService planner(model::default_vehicle_params(), runtime::default_initial_zeta());
+  planner.plan();
+  msg::TaskGoal g{};
+  g.start_ns = 1'000'000'000;
+  g.duration_ns = 2'000'000'000;
+  g.rotation = {1, 1, 1, 1, 1, 1, 1, 1, 1};  // not a rotation
+  std::string why;
+  EXPECT_TRUE(planner.on_goal(g, why).empty());
+  EXPECT_FALSE(why.empty());
+  EXPECT_EQ(planner.refused_goals(), 1u);
+  EXPECT_EQ(planner.plans(), 1u);
+}
+
+// The estimator and the controller at message level, in the order of lockstep: refused inputs
+// are counted and answered with nothing; a re-sent measurement or estimate is answered with what
+// was already made; lockstep holds measurement k until the command of k - 1 is in.
+TEST(MessageNodes, LockstepProtocolOfEstimatorAndController) {
+  const model::VehicleParams v = model::default_vehicle_params();
+  auto design = std::make_shared<const control::ControllerDesign>(test::tuned_profile(), v);
+  runtime::EstimatorService est(design, true);
+  runtime::ControllerService ctrl(design, 1);
+  runtime::PlannerService planner(v, runtime::default_initial_zeta());
+  msg::Measurement m{0, 0, {0, 0, 1, 0, 0, 0, 0, 0}};
+  // No plan yet: no answer.
+  const msg::StateEstimate* e0 = est.on_measurement(m);
+  ASSERT_NE(e0, nullptr);
+  EXPECT_EQ(ctrl.on_estimate(*e0).command, nullptr);
+  EXPECT_EQ(ctrl.skipped_before_plan(), 1u);
+  for (const auto& s : planner.plan()) ctrl.on_segment(s);
+  const runtime::ControllerService::Answer a0 = ctrl.on_estimate(*e0);
+  ASSERT_NE(a0.command, nullptr);
+  ASSERT_NE(a0.status, nullptr);
+  EXPECT_EQ(a0.command->measurement_seq, 0u);
+  const msg::ActuatorCommand c0 = *a0.command;
+  // The same estimate again: the same command, no new step.
+  const runtime::ControllerService::Answer again = ctrl.on_estimate(*e0);
+  ASSERT_NE(again.command, nullptr);
+  EXPECT_EQ(*again.command, c0);
+  EXPECT_EQ(ctrl.steps(), 1u);
+  // Measurement 1 before command 0 reached the estimator: held, then answered by the command.
+  msg::Measurement m1{1, 1'000'000, m.q};
+  EXPECT_EQ(est.on_measurement(m1), nullptr);
+  const msg::StateEstimate* e1 = est.on_command(c0);
+  ASSERT_NE(e1, nullptr);
+  EXPECT_EQ(e1->measurement_seq, 1u);
+  EXPECT_EQ(est.on_measurement(m1)->measurement_seq, 1u) << "re-sent: answered again";
+  EXPECT_EQ(est.duplicates(), 1u);
+  // Bad values are refused and counted, never answered.
+  msg::Measurement bad = m1;
+  bad.seq = 2;
+  bad.q[3] = std::nan("");
+  EXPECT_EQ(est.on_measurement(bad), nullptr);
+  EXPECT_EQ(est.refused_measurements(), 1u);
+  msg::ActuatorCommand huge = c0;
+  huge.u[0] = 1e9;
+  EXPECT_EQ(est.on_command(huge), nullptr);
+  EXPECT_EQ(est.refused_commands(), 1u);
+  msg::StateEstimate nan_est = *e1;
+  nan_est.qd[0] = std::nan("");
+  EXPECT_EQ(ctrl.on_estimate(nan_est).command, nullptr);
+  EXPECT_EQ(ctrl.refused_estimates(), 1u);
+}
