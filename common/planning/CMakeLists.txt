@@ -1,4 +1,4 @@
-# Planner core: point-to-point IK (CONTROL.md §7.1), quintic segments (§7.2), trajectories of timed
+# Planner core: point-to-point IK and quintic segments (docs/control.md §2.7), trajectories of timed
 # goals, and the scenario file format. No DDS; the planner service and amsys-sim both use it.
 add_library(amsys_planning
   src/kinematics.cpp

@@ -1,18 +1,19 @@
-# Controller profiles: DOb inner loop + per-axis Laguerre MPC (paper section 3, CONTROL.md 5-6).
+# Controller profiles: DOb inner loop + per-axis Laguerre MPC (paper section 3; docs/control.md §1-§3).
 # Loaded by amsys::control::load_controller_profile(file, name); every key is required and
 # unknown keys are refused, naming the key. Units: SI, rad. Axis order q = [x y z psi theta phi
-# theta1 theta2]; input order u = [F1 F2 F3 F4 tau_m1 tau_m2]. docs/control.md explains every
-# change from the paper and shows the designs (amsys-design --profile NAME).
+# theta1 theta2]; input order u = [F1 F2 F3 F4 tau_m1 tau_m2]. The source of every value is in
+# docs/control.md §3 ("Where each value comes from"); "Table 1" is the paper's. docs/control.md
+# explains every change from the paper and shows the designs (amsys-design --profile NAME).
 #
 # Per axis: mn = DOb nominal inertia Mn_i, dob = DOb bandwidth g_i (Q = g/(s+g)), pole = Laguerre
 # scaling pole a = p, terms = b = N, horizon = Tp, alpha = exponential weight, beta = prescribed
 # degree of stability. Q_mpc = C^T C and R_mpc = 1 on every axis (Table 1).
 profiles:
   paper:
-    description: "Table 1 exactly, lpf estimator (unstable on this vehicle, CONTROL.md 6.9)"
-    period: 0.001            # s; the paper gives no sampling period; 1 kHz as in CONTROL.md 5.3
+    description: "Table 1 exactly, lpf estimator (unstable on this vehicle, docs/control.md §4)"
+    period: 0.001            # s; the paper gives no sampling period; 1 kHz (docs/control.md §1, "Sampling")
     estimator:
-      type: lpf                # the paper's pseudo-derivative velocity filter (CONTROL.md 5.2-5.3)
+      type: lpf                # the paper's pseudo-derivative velocity filter (docs/control.md §2.1)
       velocity_cutoff: [100, 100, 100, 100, 100, 100, 100, 100]   # Table 1 g_vi, rad/s
       measurement_bias: [0, 0, 0, 0, 0, 0, 0, 0]   # the paper does not remove the noise mean
     feedforward: false        # the paper's cost has x_s = [0, 0, r] (eq. 15)
@@ -23,7 +24,7 @@ profiles:
         dob:     2.4     # Table 1 P_zeta(1), rad/s
         pole:    0.6     # Table 1 a, 1/s
         terms:   6       # Table 1 b
-        horizon: 70      # Table 1 Tp, s (continuous-time reading, CONTROL.md 6.8)
+        horizon: 70      # Table 1 Tp, s (continuous-time reading, docs/control.md §2.6)
         alpha:   10      # Table 1 alpha_mpc_zeta, 1/s
         beta:    5       # Table 1 beta_mpc_zeta, 1/s
       y:
@@ -31,7 +32,7 @@ profiles:
         dob:     2.4     # Table 1 P_zeta(2), rad/s
         pole:    0.6     # Table 1 a, 1/s
         terms:   6       # Table 1 b
-        horizon: 70      # Table 1 Tp, s (continuous-time reading, CONTROL.md 6.8)
+        horizon: 70      # Table 1 Tp, s (continuous-time reading, docs/control.md §2.6)
         alpha:   10      # Table 1 alpha_mpc_zeta, 1/s
         beta:    5       # Table 1 beta_mpc_zeta, 1/s
       z:
@@ -39,7 +40,7 @@ profiles:
         dob:     14.5    # Table 1 P_zeta(3), rad/s
         pole:    0.6     # Table 1 a, 1/s
         terms:   6       # Table 1 b
-        horizon: 70      # Table 1 Tp, s (continuous-time reading, CONTROL.md 6.8)
+        horizon: 70      # Table 1 Tp, s (continuous-time reading, docs/control.md §2.6)
         alpha:   10      # Table 1 alpha_mpc_zeta, 1/s
         beta:    5       # Table 1 beta_mpc_zeta, 1/s
       psi:
@@ -47,7 +48,7 @@ profiles:
         dob:     0.695   # Table 1 P_zeta(4), rad/s
         pole:    0.6     # Table 1 a, 1/s
         terms:   6       # Table 1 b
-        horizon: 70      # Table 1 Tp, s (continuous-time reading, CONTROL.md 6.8)
+        horizon: 70      # Table 1 Tp, s (continuous-time reading, docs/control.md §2.6)
         alpha:   10      # Table 1 alpha_mpc_zeta, 1/s
         beta:    5       # Table 1 beta_mpc_zeta, 1/s
       theta:
@@ -55,7 +56,7 @@ profiles:
         dob:     1.3     # Table 1 P_sigma(1), rad/s
         pole:    0.6     # Table 1 a, 1/s
         terms:   6       # Table 1 b
-        horizon: 70      # Table 1 Tp, s (continuous-time reading, CONTROL.md 6.8)
+        horizon: 70      # Table 1 Tp, s (continuous-time reading, docs/control.md §2.6)
         alpha:   15      # Table 1 alpha_mpc_sigma, 1/s
         beta:    10      # Table 1 beta_mpc_sigma, 1/s
       phi:
@@ -63,7 +64,7 @@ profiles:
         dob:     0.76    # Table 1 P_sigma(2), rad/s
         pole:    0.6     # Table 1 a, 1/s
         terms:   6       # Table 1 b
-        horizon: 70      # Table 1 Tp, s (continuous-time reading, CONTROL.md 6.8)
+        horizon: 70      # Table 1 Tp, s (continuous-time reading, docs/control.md §2.6)
         alpha:   15      # Table 1 alpha_mpc_sigma, 1/s
         beta:    10      # Table 1 beta_mpc_sigma, 1/s
       theta1:
@@ -71,7 +72,7 @@ profiles:
         dob:     19.5    # Table 1 P_zeta(5), rad/s
         pole:    0.6     # Table 1 a, 1/s
         terms:   6       # Table 1 b
-        horizon: 70      # Table 1 Tp, s (continuous-time reading, CONTROL.md 6.8)
+        horizon: 70      # Table 1 Tp, s (continuous-time reading, docs/control.md §2.6)
         alpha:   10      # Table 1 alpha_mpc_zeta, 1/s
         beta:    5       # Table 1 beta_mpc_zeta, 1/s
       theta2:
@@ -79,11 +80,11 @@ profiles:
         dob:     4.5     # Table 1 P_zeta(6), rad/s
         pole:    0.6     # Table 1 a, 1/s
         terms:   6       # Table 1 b
-        horizon: 70      # Table 1 Tp, s (continuous-time reading, CONTROL.md 6.8)
+        horizon: 70      # Table 1 Tp, s (continuous-time reading, docs/control.md §2.6)
         alpha:   10      # Table 1 alpha_mpc_zeta, 1/s
         beta:    5       # Table 1 beta_mpc_zeta, 1/s
     constraints:
-      enabled: true            # Table 1 limits inside the MPC (Hildreth QP, CONTROL.md 6.7)
+      enabled: true            # Table 1 limits inside the MPC (Hildreth QP, docs/control.md §2.4)
       u_min: [0, 0, 0, 0, -0.7, -0.4]   # Table 1 u_min (N, N m)
       u_max: [6, 6, 6, 6, 0.7, 0.4]     # Table 1 u_max (N, N m); 6 N < the 8 N physical rotor limit
       instants: [0]            # Wang's basic scheme: bounds on the applied input only
@@ -95,7 +96,7 @@ profiles:
     description: "Table 1 with the x/y loops redesigned slower (beta_xy = 1, pole = alpha + 2 beta) for time-scale separation"
     period: 0.001            # s; as paper
     estimator:
-      type: lpf                # the paper's pseudo-derivative velocity filter (CONTROL.md 5.2-5.3)
+      type: lpf                # the paper's pseudo-derivative velocity filter (docs/control.md §2.1)
       velocity_cutoff: [100, 100, 100, 100, 100, 100, 100, 100]   # Table 1 g_vi, rad/s
       measurement_bias: [0, 0, 0, 0, 0, 0, 0, 0]   # the paper does not remove the noise mean
     feedforward: false        # as paper
@@ -104,25 +105,25 @@ profiles:
       x:
         mn:      1.2     # Table 1 Mn_zeta(1), kg
         dob:     2.4     # Table 1 P_zeta(1), rad/s
-        pole:    12      # CHANGED from 0.6: alpha + 2 beta, so the MPC delivers the beta = 1 LQR gain [6.15, 12.7, 9.01] (CONTROL.md 6.8)
+        pole:    12      # CHANGED from 0.6: alpha + 2 beta, so the MPC delivers the beta = 1 LQR gain [6.15, 12.7, 9.01] (docs/control.md §2.6)
         terms:   6       # Table 1 b
-        horizon: 70      # Table 1 Tp, s (continuous-time reading, CONTROL.md 6.8)
+        horizon: 70      # Table 1 Tp, s (continuous-time reading, docs/control.md §2.6)
         alpha:   10      # Table 1 alpha_mpc_zeta, 1/s
-        beta:    1       # CHANGED from 5: time-scale separation from the slow attitude loop (CONTROL.md 6.9)
+        beta:    1       # CHANGED from 5: time-scale separation from the slow attitude loop (docs/control.md §5)
       y:
         mn:      1.2     # Table 1 Mn_zeta(2), kg
         dob:     2.4     # Table 1 P_zeta(2), rad/s
-        pole:    12      # CHANGED from 0.6: alpha + 2 beta, so the MPC delivers the beta = 1 LQR gain [6.15, 12.7, 9.01] (CONTROL.md 6.8)
+        pole:    12      # CHANGED from 0.6: alpha + 2 beta, so the MPC delivers the beta = 1 LQR gain [6.15, 12.7, 9.01] (docs/control.md §2.6)
         terms:   6       # Table 1 b
-        horizon: 70      # Table 1 Tp, s (continuous-time reading, CONTROL.md 6.8)
+        horizon: 70      # Table 1 Tp, s (continuous-time reading, docs/control.md §2.6)
         alpha:   10      # Table 1 alpha_mpc_zeta, 1/s
-        beta:    1       # CHANGED from 5: time-scale separation from the slow attitude loop (CONTROL.md 6.9)
+        beta:    1       # CHANGED from 5: time-scale separation from the slow attitude loop (docs/control.md §5)
       z:
         mn:      2       # Table 1 Mn_zeta(3), kg
         dob:     14.5    # Table 1 P_zeta(3), rad/s
         pole:    0.6     # Table 1 a, 1/s
         terms:   6       # Table 1 b
-        horizon: 70      # Table 1 Tp, s (continuous-time reading, CONTROL.md 6.8)
+        horizon: 70      # Table 1 Tp, s (continuous-time reading, docs/control.md §2.6)
         alpha:   10      # Table 1 alpha_mpc_zeta, 1/s
         beta:    5       # Table 1 beta_mpc_zeta, 1/s
       psi:
@@ -130,7 +131,7 @@ profiles:
         dob:     0.695   # Table 1 P_zeta(4), rad/s
         pole:    0.6     # Table 1 a, 1/s
         terms:   6       # Table 1 b
-        horizon: 70      # Table 1 Tp, s (continuous-time reading, CONTROL.md 6.8)
+        horizon: 70      # Table 1 Tp, s (continuous-time reading, docs/control.md §2.6)
         alpha:   10      # Table 1 alpha_mpc_zeta, 1/s
         beta:    5       # Table 1 beta_mpc_zeta, 1/s
       theta:
@@ -138,7 +139,7 @@ profiles:
         dob:     1.3     # Table 1 P_sigma(1), rad/s
         pole:    0.6     # Table 1 a, 1/s
         terms:   6       # Table 1 b
-        horizon: 70      # Table 1 Tp, s (continuous-time reading, CONTROL.md 6.8)
+        horizon: 70      # Table 1 Tp, s (continuous-time reading, docs/control.md §2.6)
         alpha:   15      # Table 1 alpha_mpc_sigma, 1/s
         beta:    10      # Table 1 beta_mpc_sigma, 1/s
       phi:
@@ -146,7 +147,7 @@ profiles:
         dob:     0.76    # Table 1 P_sigma(2), rad/s
         pole:    0.6     # Table 1 a, 1/s
         terms:   6       # Table 1 b
-        horizon: 70      # Table 1 Tp, s (continuous-time reading, CONTROL.md 6.8)
+        horizon: 70      # Table 1 Tp, s (continuous-time reading, docs/control.md §2.6)
         alpha:   15      # Table 1 alpha_mpc_sigma, 1/s
         beta:    10      # Table 1 beta_mpc_sigma, 1/s
       theta1:
@@ -154,7 +155,7 @@ profiles:
         dob:     19.5    # Table 1 P_zeta(5), rad/s
         pole:    0.6     # Table 1 a, 1/s
         terms:   6       # Table 1 b
-        horizon: 70      # Table 1 Tp, s (continuous-time reading, CONTROL.md 6.8)
+        horizon: 70      # Table 1 Tp, s (continuous-time reading, docs/control.md §2.6)
         alpha:   10      # Table 1 alpha_mpc_zeta, 1/s
         beta:    5       # Table 1 beta_mpc_zeta, 1/s
       theta2:
@@ -162,11 +163,11 @@ profiles:
         dob:     4.5     # Table 1 P_zeta(6), rad/s
         pole:    0.6     # Table 1 a, 1/s
         terms:   6       # Table 1 b
-        horizon: 70      # Table 1 Tp, s (continuous-time reading, CONTROL.md 6.8)
+        horizon: 70      # Table 1 Tp, s (continuous-time reading, docs/control.md §2.6)
         alpha:   10      # Table 1 alpha_mpc_zeta, 1/s
         beta:    5       # Table 1 beta_mpc_zeta, 1/s
     constraints:
-      enabled: true            # Table 1 limits inside the MPC (Hildreth QP, CONTROL.md 6.7)
+      enabled: true            # Table 1 limits inside the MPC (Hildreth QP, docs/control.md §2.4)
       u_min: [0, 0, 0, 0, -0.7, -0.4]   # Table 1 u_min (N, N m)
       u_max: [6, 6, 6, 6, 0.7, 0.4]     # Table 1 u_max (N, N m); 6 N < the 8 N physical rotor limit
       instants: [0]            # Wang's basic scheme: bounds on the applied input only
@@ -178,36 +179,36 @@ profiles:
     description: "DOb + Laguerre MPC redesigned: kf estimator, feedforward, sigma loop as a whole, LQR-matched poles"
     period: 0.001            # s; as paper
     estimator:
-      type: kf                 # per-axis Kalman filter on [q, qd, d] with the known input (CONTROL.md 6.9)
+      type: kf                 # per-axis Kalman filter on [q, qd, d] with the known input (docs/control.md §2.1)
       accel_noise: [0, 0, 0, 0, 0, 0, 0, 0]          # (m/s^2)/sqrt(Hz); all model error goes into d
       disturbance_noise: [4, 4, 4, 4, 30, 30, 100, 100]   # random walk of d, (m/s^3)/sqrt(Hz): error poles ~30 rad/s (x y z psi), ~60 (theta phi), ~90 (joints); faster x-z or theta-phi let too much noise into eq. (16) and diverged
       measurement_std: [5.0e-3, 5.0e-3, 5.0e-3, 5.0e-3, 5.0e-3, 5.0e-3, 5.0e-3, 5.0e-3]   # paper noise std
       measurement_bias: [1.0e-3, 1.0e-3, 1.0e-3, 1.0e-3, 1.0e-3, 1.0e-3, 1.0e-3, 1.0e-3]   # paper noise mean, removed as a calibrated offset
-    feedforward: true        # x_s = [qdd_r, qd_r, q_r] from the quintic (CONTROL.md 6.6)
-    attitude_reference: small_angle   # as paper (exact form did not matter, CONTROL.md 6.9)
+    feedforward: true        # x_s = [qdd_r, qd_r, q_r] from the quintic (docs/control.md §2.3, §2.7)
+    attitude_reference: small_angle   # as paper (docs/control.md §2.5); tilt_limit keeps it in its valid range
     axes:
       x:
         mn:      1.2     # Table 1 Mn_zeta(1), kg
         dob:     2.4     # Table 1 P_zeta(1), rad/s
-        pole:    14      # CHANGED: alpha + 2 beta, the LQR-matched design (CONTROL.md 6.8)
+        pole:    14      # CHANGED: alpha + 2 beta, the LQR-matched design (docs/control.md §2.6)
         terms:   6       # Table 1 b
-        horizon: 70      # Table 1 Tp, s (continuous-time reading, CONTROL.md 6.8)
+        horizon: 70      # Table 1 Tp, s (continuous-time reading, docs/control.md §2.6)
         alpha:   10      # Table 1 alpha_mpc_zeta, 1/s
-        beta:    2       # CHANGED: poles near -4, five times below the attitude loop (CONTROL.md 6.9); x-theta cascade damping 0.24 (amsys-design); 3 recovers faster but leaves 0.07, 4 is unstable
+        beta:    2       # CHANGED: poles near -4, five times below the attitude loop (docs/control.md §6); x-theta cascade damping 0.24 (amsys-design); 3 recovers faster but leaves 0.07, 4 is unstable
       y:
         mn:      1.2     # Table 1 Mn_zeta(2), kg
         dob:     2.4     # Table 1 P_zeta(2), rad/s
-        pole:    14      # CHANGED: alpha + 2 beta, the LQR-matched design (CONTROL.md 6.8)
+        pole:    14      # CHANGED: alpha + 2 beta, the LQR-matched design (docs/control.md §2.6)
         terms:   6       # Table 1 b
-        horizon: 70      # Table 1 Tp, s (continuous-time reading, CONTROL.md 6.8)
+        horizon: 70      # Table 1 Tp, s (continuous-time reading, docs/control.md §2.6)
         alpha:   10      # Table 1 alpha_mpc_zeta, 1/s
-        beta:    2       # CHANGED: poles near -4, five times below the attitude loop (CONTROL.md 6.9); x-theta cascade damping 0.24 (amsys-design); 3 recovers faster but leaves 0.07, 4 is unstable
+        beta:    2       # CHANGED: poles near -4, five times below the attitude loop (docs/control.md §6); x-theta cascade damping 0.24 (amsys-design); 3 recovers faster but leaves 0.07, 4 is unstable
       z:
         mn:      2       # Table 1 Mn_zeta(3), kg
         dob:     14.5    # Table 1 P_zeta(3), rad/s
-        pole:    20      # CHANGED: alpha + 2 beta (LQR gain [30, 300, 1000]): the p = 0.6 gain overshoots 24 % (CONTROL.md 6.8)
+        pole:    20      # CHANGED: alpha + 2 beta (LQR gain [30, 300, 1000]): the p = 0.6 gain overshoots a step by about 20 % (docs/control.md §2.6)
         terms:   6       # Table 1 b
-        horizon: 70      # Table 1 Tp, s (continuous-time reading, CONTROL.md 6.8)
+        horizon: 70      # Table 1 Tp, s (continuous-time reading, docs/control.md §2.6)
         alpha:   10      # Table 1 alpha_mpc_zeta, 1/s
         beta:    5       # Table 1 beta_mpc_zeta, 1/s
       psi:
@@ -215,23 +216,23 @@ profiles:
         dob:     0.695   # Table 1 P_zeta(4), rad/s
         pole:    0.6     # Table 1 a, 1/s
         terms:   6       # Table 1 b
-        horizon: 70      # Table 1 Tp, s (continuous-time reading, CONTROL.md 6.8)
+        horizon: 70      # Table 1 Tp, s (continuous-time reading, docs/control.md §2.6)
         alpha:   10      # Table 1 alpha_mpc_zeta, 1/s
         beta:    5       # Table 1 beta_mpc_zeta, 1/s
       theta:
-        mn:      0.016   # CHANGED: about the true roll/pitch inertia with the arm hanging (CONTROL.md 2.3); the DOb absorbs the payload
+        mn:      0.016   # CHANGED: about the true roll/pitch inertia with the arm hanging (docs/model.md §4); the DOb absorbs the payload
         dob:     60      # CHANGED: cancels rotor faults fast; needs Mn ~ M (with Mn >> M a fast DOb destabilises); 30 recovered in 1.4 s
         pole:    35      # CHANGED: alpha + 2 beta, the LQR gain [60, 1200, 8000]
         terms:   6       # Table 1 b
-        horizon: 70      # Table 1 Tp, s (continuous-time reading, CONTROL.md 6.8)
+        horizon: 70      # Table 1 Tp, s (continuous-time reading, docs/control.md §2.6)
         alpha:   15      # Table 1 alpha_mpc_sigma, 1/s
         beta:    10      # Table 1 beta_mpc_sigma, 1/s
       phi:
-        mn:      0.016   # CHANGED: about the true roll/pitch inertia with the arm hanging (CONTROL.md 2.3); the DOb absorbs the payload
+        mn:      0.016   # CHANGED: about the true roll/pitch inertia with the arm hanging (docs/model.md §4); the DOb absorbs the payload
         dob:     60      # CHANGED: cancels rotor faults fast; needs Mn ~ M (with Mn >> M a fast DOb destabilises); 30 recovered in 1.4 s
         pole:    35      # CHANGED: alpha + 2 beta, the LQR gain [60, 1200, 8000]
         terms:   6       # Table 1 b
-        horizon: 70      # Table 1 Tp, s (continuous-time reading, CONTROL.md 6.8)
+        horizon: 70      # Table 1 Tp, s (continuous-time reading, docs/control.md §2.6)
         alpha:   15      # Table 1 alpha_mpc_sigma, 1/s
         beta:    10      # Table 1 beta_mpc_sigma, 1/s
       theta1:
@@ -239,7 +240,7 @@ profiles:
         dob:     100     # CHANGED: the payload steps the joint torques; with 30 the joints swing 0.06-0.08 rad at release
         pole:    30      # CHANGED: alpha + 2 beta, the LQR gain of beta = 10
         terms:   6       # Table 1 b
-        horizon: 70      # Table 1 Tp, s (continuous-time reading, CONTROL.md 6.8)
+        horizon: 70      # Table 1 Tp, s (continuous-time reading, docs/control.md §2.6)
         alpha:   10      # Table 1 alpha_mpc_zeta, 1/s
         beta:    10      # CHANGED: joint poles near -20 (with 5: near -10, slower payload recovery)
       theta2:
@@ -247,14 +248,14 @@ profiles:
         dob:     100     # CHANGED: the payload steps the joint torques; with 30 the joints swing 0.06-0.08 rad at release
         pole:    30      # CHANGED: alpha + 2 beta, the LQR gain of beta = 10
         terms:   6       # Table 1 b
-        horizon: 70      # Table 1 Tp, s (continuous-time reading, CONTROL.md 6.8)
+        horizon: 70      # Table 1 Tp, s (continuous-time reading, docs/control.md §2.6)
         alpha:   10      # Table 1 alpha_mpc_zeta, 1/s
         beta:    10      # CHANGED: joint poles near -20 (with 5: near -10, slower payload recovery)
     constraints:
-      enabled: true            # Table 1 limits inside the MPC (Hildreth QP, CONTROL.md 6.7)
+      enabled: true            # Table 1 limits inside the MPC (Hildreth QP, docs/control.md §2.4)
       u_min: [0, 0, 0, 0, -0.7, -0.4]   # Table 1 u_min (N, N m)
       u_max: [6, 6, 6, 6, 0.7, 0.4]     # Table 1 u_max (N, N m)
-      instants: [0, 0.01, 0.03]   # s; also bound the predicted input 10 and 30 ms ahead (CONTROL.md 6.7): last-guard clips 0.06 % of steps with [0] only, 0 % with these
+      instants: [0, 0.01, 0.03]   # s; also bound the predicted input 10 and 30 ms ahead (docs/control.md §2.4): last-guard clips 0.06 % of steps with [0] only, 0 % with these
       rotor_share: [0.4, 0.2, 0.2, 0.2] # [z, psi, theta, phi] shares of each rotor's margin per step; sum 1: jointly feasible
       tilt_limit: 0.35         # rad; keeps the eq. (16) small-angle reference in its valid range
       max_sweeps: 80           # Hildreth sweeps

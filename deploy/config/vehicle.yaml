@@ -3,7 +3,7 @@
 #   [S] the paper ("Passive fault tolerant control of an aerial manipulation system")
 #   [P] the public Pelican model, ETH RotorS pelican.xacro
 #       (https://github.com/ethz-asl/rotors_simulator/blob/master/rotors_description/urdf/pelican.xacro)
-#   [X] proposed (CONTROL.md §2.3 / §3): plausible and self-consistent, not the authors' identified value
+#   [X] proposed (docs/model.md §2): plausible and self-consistent, not the authors' identified value
 # SI units throughout: kg, m, s, N, N·m, rad.
 
 gravity: 9.81                           # [S] m/s², along −z of the world frame

@@ -1,5 +1,5 @@
-# The reference scenario of CONTROL.md §8: the paper's payload and noise facts, plus the fault
-# schedule and moves that the paper's text does not give (proposed there, so results compare).
+# The reference scenario of docs/control.md §8: the paper's payload and noise facts, plus the fault
+# schedule and moves that the paper's text does not give (fixed there, so results compare).
 # Format: deploy/scenarios/README.md. All times are plant time in seconds.
 name: paper
 description: >-

@@ -81,12 +81,12 @@ TEST(Allocation, MixerReturnsQuarterWeightPerRotorAndNoJointTorqueAtHover) {
   for (bool payload : {false, true}) {
     const Vec6 u = allocate(a, model::gravity_vector(v, q, payload));
     const double expected = model::total_mass(v, payload) * v.g / 4.0;
-    EXPECT_NEAR(expected, payload ? 3.311 : 2.943, 5e-4);  // CONTROL.md §4.5 / §9.6
+    EXPECT_NEAR(expected, payload ? 3.311 : 2.943, 5e-4);  // docs/model.md §13, docs/control.md §1
     for (int j = 0; j < 4; ++j) EXPECT_NEAR(u(j), expected, 1e-9) << "rotor " << j;
     EXPECT_NEAR(u(4), 0.0, 1e-12);
     EXPECT_NEAR(u(5), 0.0, 1e-12);
   }
-  // cond(B6) = 62.5 for the proposed geometry (CONTROL.md §1.3).
+  // cond(B6) = 62.5 for the proposed geometry (docs/model.md §7.2).
   Eigen::Matrix<double, 6, 6> b6 = model::input_matrix(v, q).bottomRows<6>();
   Eigen::JacobiSVD<Eigen::Matrix<double, 6, 6>> svd(b6);
   EXPECT_NEAR(svd.singularValues()(0) / svd.singularValues()(5), 62.5, 0.1);
@@ -113,7 +113,7 @@ TEST(AttitudeReference, SmallAngleFormIsEq16AndAgreesWithTheExactOneForSmallForc
     const AttitudeReference e = attitude_reference(fx, fy, fz, psi, AttitudeReferenceMode::kExact);
     EXPECT_NEAR(s.theta, e.theta, 1e-3);
     EXPECT_NEAR(s.phi, e.phi, 1e-3);
-    // The exact form gives the thrust direction of R_b e3 for that attitude (CONTROL.md §1.2).
+    // The exact form gives the thrust direction of R_b e3 for that attitude (docs/control.md §2.5).
     const double cp = std::cos(psi), sp = std::sin(psi), ct = std::cos(e.theta),
                  st = std::sin(e.theta), cf = std::cos(e.phi), sf = std::sin(e.phi);
     const Eigen::Vector3d dir(cp * st * cf + sp * sf, sp * st * cf - cp * sf, ct * cf);

@@ -47,7 +47,7 @@ TEST(DesignTool, PrintsEachAxisDesignAsJson) {
     EXPECT_EQ(a.at("omega").size(), static_cast<std::size_t>(n));
     EXPECT_EQ(a.at("psi").at(0).size(), 3u);
   }
-  // The σ axes use p = α + 2β: K_mpc equals the LQR gain [60, 1200, 8000] (CONTROL.md §6.8).
+  // The σ axes use p = α + 2β: K_mpc equals the LQR gain [60, 1200, 8000] (docs/control.md §2.6).
   const auto& theta = j.at("axes").at(4);
   EXPECT_EQ(theta.at("axis"), "theta");
   EXPECT_NEAR(theta.at("k_mpc").at(2).get<double>(), 8000.0, 1.0);
@@ -57,7 +57,7 @@ TEST(DesignTool, PrintsEachAxisDesignAsJson) {
 }
 
 TEST(DesignTool, PaperCascadeIsUnstableAndPaperStableIsNot) {
-  // CONTROL.md §6.9: the literal Table 1 tuning oscillates in x/pitch with a ~2 s period.
+  // docs/control.md §4: the literal Table 1 tuning oscillates in x/pitch with a ~2 s period.
   const nlohmann::json paper = nlohmann::json::parse(
       run(std::string("--profile paper --config ") + AMSYS_CONTROLLER_YAML).out);
   const auto& worst = paper.at("cascades").at("x_theta").at(0);

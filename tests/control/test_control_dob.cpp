@@ -1,4 +1,4 @@
-// Disturbance observer (paper eqs. 8-12, CONTROL.md §5.3, review check §9.8).
+// Disturbance observer (paper eqs. 8-12, docs/control.md §2.2).
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -59,7 +59,7 @@ TEST(DisturbanceObserver, BumplessStartHoldsTheInitialForce) {
 }
 
 TEST(DisturbanceObserver, ClosedLoopStepHasNoSteadyStateErrorUnderConstantDisturbance) {
-  // M = Mn (CONTROL.md §9.8): with a PD outer loop on q̈_des the DOb removes the offset.
+  // M = Mn (docs/control.md §2.2): with a PD outer loop on q̈_des the DOb removes the offset.
   const double ts = 1e-3;
   const Vec8 mn = Vec8::Constant(1.2);
   DoubleIntegrator plant{mn, Vec8::Constant(3.0)};

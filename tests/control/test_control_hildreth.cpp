@@ -1,4 +1,4 @@
-// Hildreth's QP (CONTROL.md §6.7): solutions checked against the KKT conditions.
+// Hildreth's QP (docs/control.md §2.4): solutions checked against the KKT conditions.
 #include <gtest/gtest.h>
 
 #include <Eigen/Dense>

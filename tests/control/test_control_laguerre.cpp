@@ -1,4 +1,4 @@
-// Laguerre MPC design (CONTROL.md §6.2-§6.8, review checks §9.1-§9.5).
+// Laguerre MPC design (docs/control.md §2.3 and §2.6).
 #include <gtest/gtest.h>
 
 #include <Eigen/Dense>
@@ -27,7 +27,7 @@ LaguerreParams params(double pole, int terms, double horizon, double alpha, doub
 // Table 1: a = 0.6, b = 6, Tp = 70; ζ: α = 10, β = 5; σ: α = 15, β = 10.
 const LaguerreParams kPaperZeta = params(0.6, 6, 70.0, 10.0, 5.0);
 const LaguerreParams kPaperSigma = params(0.6, 6, 70.0, 15.0, 10.0);
-// p = α + 2β (CONTROL.md §6.8).
+// p = α + 2β (docs/control.md §2.6).
 const LaguerreParams kMatchedZeta = params(20.0, 6, 70.0, 10.0, 5.0);
 const LaguerreParams kMatchedSigma = params(35.0, 6, 70.0, 15.0, 10.0);
 
@@ -55,7 +55,7 @@ TEST(LaguerreBasis, LyapunovIdentityHoldsWithIdentityForAnyPoleAndLength) {
 TEST(LaguerreMpc, CareGivesTheBetaShiftedLqrGainsOfTheReferenceTable) {
   const LaguerreMpcDesign z = design_laguerre_mpc(kMatchedZeta);
   const LaguerreMpcDesign s = design_laguerre_mpc(kMatchedSigma);
-  // The §6.8 table prints the gains to five digits.
+  // The table of docs/control.md §2.6 prints the gains to five digits.
   EXPECT_LT(rel(z.k_lqr, Eigen::RowVector3d(30.0, 300.0, 1000.0)), 1e-4) << z.k_lqr;
   EXPECT_LT(rel(s.k_lqr, Eigen::RowVector3d(60.0, 1200.0, 8000.0)), 1e-4) << s.k_lqr;
   // Exactly: for G(s) = 1/(s - β)^3, Q = C^T C, R = 1 the LQR poles of the shifted model are the
@@ -73,7 +73,8 @@ TEST(LaguerreMpc, CareGivesTheBetaShiftedLqrGainsOfTheReferenceTable) {
       EXPECT_LT(best, 1e-9) << d->lqr_eigenvalues.transpose();
     }
   }
-  // Prescribed degree of stability: every pole of A - B K_lqr left of -β (§9.5: -9.95, -19.98).
+  // Prescribed degree of stability: every pole of A - B K_lqr left of -β
+  // (docs/control.md §2.6: -9.95, -19.98).
   for (int i = 0; i < 3; ++i) {
     EXPECT_LT(z.lqr_eigenvalues(i).real(), -5.0);
     EXPECT_LT(s.lqr_eigenvalues(i).real(), -10.0);
@@ -147,7 +148,7 @@ TEST(LaguerreMpc, HorizonIsSecondsAndSeventyIsInfiniteInPractice) {
 }
 
 TEST(LaguerreMpc, PaperSigmaGainLeavesTheNominalLoopWithARightHalfPlanePair) {
-  // CONTROL.md §6.8 / §9.4: with p = 0.6 the σ design is unstable if q̈ = u_mpc held exactly.
+  // docs/control.md §2.6: with p = 0.6 the σ design is unstable if q̈ = u_mpc held exactly.
   const LaguerreMpcDesign s = design_laguerre_mpc(kPaperSigma);
   int rhp = 0;
   for (int i = 0; i < 3; ++i) rhp += s.mpc_eigenvalues(i).real() > 0.0 ? 1 : 0;

@@ -1,5 +1,5 @@
-// The 1 kHz controller step must not touch the heap (DESIGN.md, "Pinocchio: model and data kept
-// apart"): estimator, DOb, both MPCs with their QPs, eq. (16), eq. (17), constrained or not.
+// The 1 kHz controller step must not touch the heap (docs/architecture.md, "Conventions"):
+// estimator, DOb, both MPCs with their QPs, eq. (16), eq. (17), constrained or not.
 #include <gtest/gtest.h>
 
 #include "amsys/control/controller.hpp"

@@ -1,4 +1,4 @@
-// Estimators (CONTROL.md §5.2-§5.3 and §6.9): the paper's pseudo-derivative and the per-axis
+// Estimators (docs/control.md §2.1, §7): the paper's pseudo-derivative and the per-axis
 // Kalman filter with known input and a disturbance state.
 #include <gtest/gtest.h>
 
@@ -106,7 +106,7 @@ TEST(Estimator, KalmanVelocityNoiseOnThePaperNoiseIsFarBelowThePseudoDerivative)
   RecordProperty("lpf_velocity_noise_std", std::to_string(s_lpf));
   RecordProperty("kf_velocity_noise_std", std::to_string(s_kf));
   RecordProperty("ratio", std::to_string(s_lpf / s_kf));
-  // §6.9: the 100 rad/s pseudo-derivative turns the noise into about 0.5 m/s.
+  // docs/control.md §4: the 100 rad/s pseudo-derivative turns the noise into about 0.5 m/s.
   EXPECT_NEAR(s_lpf, 0.5, 0.05);
   EXPECT_GT(s_lpf / s_kf, 10.0) << "lpf " << s_lpf << " kf " << s_kf;
   std::printf("velocity noise std on x: lpf %.4f m/s, kf %.4f m/s, ratio %.1f\n", s_lpf, s_kf,

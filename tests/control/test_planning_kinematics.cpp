@@ -34,7 +34,7 @@ TEST(PlanningKinematics, HangingArmIsStraightBelowTheBody) {
   z << 0.0, 0.0, 1.0, 0.0, 0.0, 0.0;
   const EndEffectorPose pose = hover_end_effector_pose(arm, z);
   EXPECT_NEAR((pose.position - Vec3(0.0, 0.0, 1.0 - 0.28)).norm(), 0.0, 1e-15);
-  // x_e (approach axis) points down, y_e along −x_b, z_e along +y_b (CONTROL.md §3.3 at θ = 0).
+  // x_e (approach axis) points down, y_e along −x_b, z_e along +y_b (docs/model.md §3.2 at θ = 0).
   EXPECT_NEAR((pose.rotation.col(0) - Vec3(0, 0, -1)).norm(), 0.0, 1e-15);
   EXPECT_NEAR((pose.rotation.col(1) - Vec3(-1, 0, 0)).norm(), 0.0, 1e-15);
 }

@@ -40,7 +40,8 @@ TEST(PlanningQuintic, RestToRestPeaksMatchTheClosedForm) {
     if (std::abs(x.v) > vmax) vmax = std::abs(x.v), t_vmax = tt;
     if (std::abs(x.a) > amax) amax = std::abs(x.a), t_amax = tt;
   }
-  // CONTROL.md §7.2: |q̇|max = 1.875 |Δ|/T at s = 0.5; |q̈|max = (10/√3) |Δ|/T² at s = 0.5 ∓ √3/6.
+  // docs/control.md §2.7: |q̇|max = 1.875 |Δ|/T at s = 0.5; |q̈|max = (10/√3) |Δ|/T² at
+  // s = 0.5 ∓ √3/6.
   EXPECT_NEAR(vmax, 1.875 * std::abs(delta) / t, 1e-12);
   EXPECT_NEAR(t_vmax / t, 0.5, 1e-5);
   EXPECT_NEAR(amax, 10.0 / std::sqrt(3.0) * std::abs(delta) / (t * t), 1e-9);

@@ -1,4 +1,4 @@
-// Closed-loop bounds of issue 4 item 11 on the paper scenario (CONTROL.md §8), run in-process
+// Closed-loop bounds of issue 4 item 11 on the paper scenario (docs/control.md §8), run in-process
 // through the scenario runner that amsys-sim uses.
 #include <gtest/gtest.h>
 
@@ -58,7 +58,7 @@ sim::Metrics run(const std::string& profile, bool noise, bool faults, bool paylo
 }  // namespace
 
 // paper-stable without noise: stable through the payload and all faults, never outside the
-// limits. Its slow fault recovery is expected (CONTROL.md §6.9) and only reported above.
+// limits. Its slow fault recovery is expected (docs/control.md §5) and only reported above.
 TEST(SimClosedLoop, PaperStableWithoutNoiseHoldsThroughFaultsAndPayloadWithinLimits) {
   SKIP_WHEN_SANITIZED();
   const sim::Metrics m = run("paper-stable", false, true, true);

@@ -6,7 +6,7 @@
 
 namespace amsys::model::testing {
 
-// Random configuration with |theta|, |phi| < 1.2 rad (the range of CONTROL.md §4.5).
+// Random configuration with |theta|, |phi| < 1.2 rad (the range of docs/model.md §4 and §13).
 inline Vec8 random_q(std::mt19937_64& rng) {
   std::uniform_real_distribution<double> pos(-2.0, 2.0), tilt(-1.2, 1.2), yaw(-3.1, 3.1),
       joint(-3.1, 3.1);

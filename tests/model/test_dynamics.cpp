@@ -73,7 +73,7 @@ TEST(Dynamics, MassMatrixIsSymmetricPositiveDefiniteOnTenThousandConfigurations)
     ASSERT_GT(e, 0.0) << "q = " << q.transpose();
     min_eig = std::min(min_eig, e);
   }
-  // CONTROL.md §4.5 observed a minimum of 6.6e-4 for this set.
+  // docs/model.md §4: observed minimum 2.3e-4 on these configurations.
   EXPECT_GT(min_eig, 1e-4);
 }
 
@@ -99,7 +99,7 @@ TEST(Dynamics, MassMatrixTranslationBlockIsTotalMassAndDependsOnlyOnAngles) {
               1e-15);  // Izz0 + hanging links about their long x
   const double pitch =
       0.0105 + 4.0e-5 + 1.6e-4 + m1 * std::pow(d0 + lc1, 2) + m2 * std::pow(d0 + L1 + lc2, 2);
-  EXPECT_NEAR(m0(kTheta, kTheta), pitch, 1e-15);  // about 0.016 (CONTROL.md §2.3)
+  EXPECT_NEAR(m0(kTheta, kTheta), pitch, 1e-15);  // about 0.016 (docs/model.md §4)
   EXPECT_NEAR(m0(kTheta1, kTheta1), 4.0e-5 + 1.6e-4 + m1 * lc1 * lc1 + m2 * std::pow(L1 + lc2, 2),
               1e-15);
   EXPECT_NEAR(m0(kTheta2, kTheta2), 1.6e-4 + m2 * lc2 * lc2, 1e-15);
@@ -245,7 +245,7 @@ TEST(Dynamics, InputMatrixEqualsVirtualWorkOfEachRotorAtTiltedYawedAttitude) {
 }
 
 TEST(Dynamics, LiteralHTimesNPutsRollMomentOnYawRowAndIsWrong) {
-  // CONTROL.md §1.3: the product H N of eq. (7) with N's rows in the paper's order is only right
+  // docs/model.md §7.2: the product H N of eq. (7) with N's rows in the paper's order is only right
   // at hover. Show that the library's order fix is what makes B agree with virtual work.
   Vec8 q;
   q << 0, 0, 1, 0.9, 0.35, -0.45, 0, 0;

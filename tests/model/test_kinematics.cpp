@@ -23,7 +23,7 @@ Vec8 random_q(std::mt19937_64& rng) {
   return q;
 }
 
-// CONTROL.md §3.3 closed form, written independently of the DH chain in the library.
+// The closed form of docs/model.md §3.2, written independently of the DH chain in the library.
 Vec3 closed_form_position(double t1, double t2) {
   const double L1 = 0.07, L2 = 0.15, d0 = 0.06;
   return Vec3(-L2 * std::sin(t2), std::sin(t1) * (L1 + L2 * std::cos(t2)),

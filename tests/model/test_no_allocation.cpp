@@ -1,5 +1,5 @@
 // Counts heap allocations made while stepping the plant and evaluating the dynamics: the 1 kHz
-// loop must not allocate (DESIGN.md, "Pinocchio: model and data kept apart").
+// loop must not allocate (docs/architecture.md, "Conventions").
 #include <gtest/gtest.h>
 
 #include "amsys/model/plant.hpp"

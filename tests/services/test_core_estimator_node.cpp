@@ -37,7 +37,7 @@ bool same_bits(const A& a, const B& b) {
 // controller B steps on the node's estimate. Every step: node == A's estimate, B's command == A's.
 struct LoopCase {
   std::string profile;
-  bool noise;  // paper-stable is not meant to run with the paper's noise (CONTROL.md 6.9)
+  bool noise;  // paper-stable is not meant to run with the paper's noise (docs/control.md §5)
 };
 
 class EstimatorNodeLockstep : public ::testing::TestWithParam<LoopCase> {};

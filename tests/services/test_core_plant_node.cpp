@@ -1,4 +1,4 @@
-// services::PlantNode without DDS (issue 5 item 1, DESIGN.md "Failures the design must handle"):
+// services::PlantNode without DDS (issue 5 item 1, docs/architecture.md "Failsafe"):
 // failsafe on missed command deadlines in a closed loop with the real controller at 1 kHz, the
 // return from failsafe without a jump, refused commands, and scheduled fault / payload events.
 //

@@ -1,5 +1,6 @@
-// Network reach (DESIGN.md): loopback only by default, a named interface when asked.
-// Uses network namespaces and veth pairs made here; needs root (skipped otherwise).
+// Network reach (docs/architecture.md, "Network reach"): loopback only by default, a named
+// interface when asked. Uses network namespaces and veth pairs made here; needs root (skipped
+// otherwise).
 #include <gtest/gtest.h>
 #include <unistd.h>
 

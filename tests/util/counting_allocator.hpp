@@ -1,6 +1,6 @@
 #pragma once
 // Counts heap allocations in a window, for the tests that prove a 1 kHz step does not allocate
-// (DESIGN.md, "Pinocchio: model and data kept apart"). It replaces the global operator new and
+// (docs/architecture.md, "Conventions"). It replaces the global operator new and
 // delete, so include it in exactly one source file of a test program.
 #include <atomic>
 #include <cstdlib>

@@ -35,7 +35,7 @@ AxisMpc::AxisMpc(const LaguerreParams& params, double period_s,
   Eigen::MatrixXd r(instants, n);
   for (int j = 0; j < instants; ++j) {
     // u_k = u_{k-1} + Ts L(0)^T η is what is applied; later instants add the predicted change of
-    // the actual (unweighted) input, CONTROL.md §6.7.
+    // the actual (unweighted) input, docs/control.md §2.4.
     r.row(j) = period_s * design.l0.transpose();
     const double tau = constraints.instants_s[static_cast<std::size_t>(j)];
     if (tau > 0.0) r.row(j) += predicted_input_change_row(design, tau);
@@ -56,8 +56,8 @@ estimation::EstimatorConfig estimator_config(const ControllerProfile& profile,
   c.period_s = profile.period_s;
   c.measurement_bias = profile.estimator.measurement_bias;
   c.lpf_cutoff = profile.estimator.lpf_cutoff;
-  // §6.9: the filter's input model uses the nominal rigid-body inertias diag M(q0), not Mn
-  // (with Mn ≫ the true inertia it fails even without noise).
+  // docs/control.md §2.1: the filter's input model uses the nominal rigid-body inertias diag M(q0),
+  // not Mn (with Mn ≫ the true inertia it fails even without noise).
   c.kf_inertia = model::mass_matrix(nominal, model::Vec8::Zero(), false).diagonal();
   c.kf_accel_noise = profile.estimator.kf_accel_noise;
   c.kf_disturbance_noise = profile.estimator.kf_disturbance_noise;
@@ -280,14 +280,14 @@ const ControllerOutput& Controller::step_from(const ControllerInput& in,
   model::Vec8 tau_des;
   auto run_axis = [&](int qi, double r, double rd, double rdd) {
     const std::size_t i = static_cast<std::size_t>(qi);
-    // x = [u_mpc(t - Ts); q̇̂; q̂] (CONTROL.md §6.1), x_s = [q̈_r; q̇_r; q_r] or [0; 0; q_r].
+    // x = [u_mpc(t - Ts); q̇̂; q̂] (docs/control.md §2.3), x_s = [q̈_r; q̇_r; q_r] or [0; 0; q_r].
     Eigen::Vector3d x_err(u_mpc_(qi) - rdd, qd(qi) - rd, q(qi) - r);
     const AxisSolve s = d.solve_axis(qi, x_err, u_mpc_(qi), lo[i], hi[i], bounded[i], qp_work_[i]);
     o.active_constraints += s.qp.active;
     o.qp_iterations += s.qp.sweeps;
     o.constrained_axes += s.qp.sweeps > 0 ? 1 : 0;
     o.qp_fallbacks += s.fallback ? 1 : 0;
-    // §6.6: u_mpc,k = u_mpc,k-1 + Ts u̇_k.
+    // docs/control.md §2.3: u_mpc,k = u_mpc,k-1 + Ts u̇_k.
     u_new(qi) = u_mpc_(qi) + p.period_s * s.rate;
     tau_des(qi) = mn(qi) * u_new(qi) + tau_dis(qi);  // τ = Mn u_mpc + τ̂_dis (eq. 9-12)
   };

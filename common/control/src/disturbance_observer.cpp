@@ -18,15 +18,15 @@ DisturbanceObserver::DisturbanceObserver(const model::Vec8& nominal_inertia,
 }
 
 void DisturbanceObserver::reset(const model::Vec8& qd0, const model::Vec8& tau0) {
-  // §5.3: z_0 = τ_hover + Mn g q̇_0, so that τ̂_dis starts at τ_hover.
+  // docs/control.md §2.2: z_0 = τ_hover + Mn g q̇_0, so that τ̂_dis starts at τ_hover.
   z_ = tau0 + mn_.cwiseProduct(g_).cwiseProduct(qd0);
   estimate_ = tau0;
 }
 
 const model::Vec8& DisturbanceObserver::update(const model::Vec8& qd_hat,
                                                const model::Vec8& tau_applied_last) {
-  // §5.3: z_k = a z_{k-1} + (1 - a)(τ_{k-1} + Mn g q̇̂_k);  τ̂_k = z_k - Mn g q̇̂_k. Using the last
-  // applied τ avoids an algebraic loop and gives anti-windup when u saturated.
+  // docs/control.md §2.2: z_k = a z_{k-1} + (1 - a)(τ_{k-1} + Mn g q̇̂_k);  τ̂_k = z_k - Mn g q̇̂_k.
+  // Using the last applied τ avoids an algebraic loop and gives anti-windup when u saturated.
   const model::Vec8 mg_qd = mn_.cwiseProduct(g_).cwiseProduct(qd_hat);
   z_ = a_.cwiseProduct(z_) + (model::Vec8::Ones() - a_).cwiseProduct(tau_applied_last + mg_qd);
   estimate_ = z_ - mg_qd;

@@ -16,7 +16,8 @@ void validate_laguerre_params(const LaguerreParams& p) {
     bad("terms must be in [1, " + std::to_string(kMaxLaguerreTerms) + "]");
   }
   if (!(p.horizon_s > 0.0) || !std::isfinite(p.horizon_s)) bad("horizon must be positive");
-  // α > 0 makes the design model A - αI Hurwitz, which the Lyapunov method of §6.4 needs.
+  // α > 0 makes the design model A - αI Hurwitz, which the Lyapunov method needs
+  // (docs/control.md §2.3 (a)).
   if (!(p.alpha > 0.0) || !std::isfinite(p.alpha)) bad("alpha must be positive");
   if (!(p.beta >= 0.0) || !std::isfinite(p.beta)) bad("beta must not be negative");
 }
@@ -155,8 +156,8 @@ LaguerreMpcDesign design_laguerre_mpc(const LaguerreParams& p, OmegaPsiMethod me
   d.riccati = linalg::solve_care(a_beta, m.b, q, r);
   d.k_lqr = m.b.transpose() * d.riccati;
   d.a_alpha = m.a - p.alpha * Eigen::Matrix3d::Identity();
-  // §6.5: P also solves the CARE of (A - αI, Q + 2(α + β)P), so the weighted design keeps the
-  // LQR optimum of the β-shifted model as its N, Tp → ∞ limit while staying Hurwitz.
+  // docs/control.md §2.3: P also solves the CARE of (A - αI, Q + 2(α + β)P), so the weighted design
+  // keeps the LQR optimum of the β-shifted model as its N, Tp → ∞ limit while staying Hurwitz.
   d.q_alpha = q + 2.0 * (p.alpha + p.beta) * d.riccati;
   d.a_l = laguerre_generator(p.pole, p.terms);
   d.l0 = laguerre_initial(p.pole, p.terms);

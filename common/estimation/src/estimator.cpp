@@ -140,8 +140,8 @@ const StateEstimate& Estimator::update(const model::Vec8& q_measured,
   const model::Vec8 y = q_measured - config_.measurement_bias;
   if (!initialized_) reset(y, tau_applied_last);
   if (config_.kind == EstimatorKind::kLpf) {
-    // §5.3: w_k = a_v w_{k-1} + (1 - a_v) q_{k-1}, q̇̂_k = g_v (q_k - w_k): exact ZOH of the
-    // filter state, so the estimate is the pseudo-derivative g_v s/(s + g_v) q.
+    // docs/control.md §2.1: w_k = a_v w_{k-1} + (1 - a_v) q_{k-1}, q̇̂_k = g_v (q_k - w_k): exact ZOH
+    // of the filter state, so the estimate is the pseudo-derivative g_v s/(s + g_v) q.
     w_ = lpf_a_.cwiseProduct(w_) + (model::Vec8::Ones() - lpf_a_).cwiseProduct(q_prev_);
     estimate_.qd = config_.lpf_cutoff.cwiseProduct(y - w_);
     estimate_.q = y;

@@ -19,7 +19,7 @@ struct MassBlocks {
   Eigen::Matrix<S, 5, 5> L;
 };
 
-// M = sum_i m_i Jv_i^T Jv_i + Jw_i^T I_i,w Jw_i (CONTROL.md §4.3), written in the body frame:
+// M = sum_i m_i Jv_i^T Jv_i + Jw_i^T I_i,w Jw_i (docs/model.md §4), written in the body frame:
 // Jv_i = [I3 | R_b A_i] with A_i = [-S(r_i) Q_b | z_1 x (r_i - o_1) | z_2 x (r_i - o_2)] and
 // Jw_i = R_b W_i with W_i = [Q_b | z_1 | z_2]; R_b drops out of every block except K.
 template <typename S>
@@ -110,8 +110,8 @@ void mass_and_derivatives(const VehicleParams& p, const Vec8& q, bool payload,
   }
 }
 
-// Christoffel form (CONTROL.md §4.3): C_ij = 1/2 sum_k (dM_ij/dq_k + dM_ik/dq_j - dM_jk/dq_i) qd_k
-// = 1/2 (Mdot + D - D^T) with column j of D equal to (dM/dq_j) qd.
+// Christoffel form (docs/model.md §5.1): C_ij = 1/2 sum_k (dM_ij/dq_k + dM_ik/dq_j - dM_jk/dq_i)
+// qd_k = 1/2 (Mdot + D - D^T) with column j of D equal to (dM/dq_j) qd.
 void coriolis_from_derivatives(const MassAndDerivatives& md, const Vec8& qd, Mat8& mdot, Mat8& c) {
   mdot.setZero();
   Mat8 dcols = Mat8::Zero();
@@ -136,7 +136,7 @@ Vec8 coriolis_vector_from_derivatives(const MassAndDerivatives& md, const Vec8& 
 }
 
 // V = g m_tot z_cm, so G = dV/dq = g m_tot dz_cm/dq = g M(2, :)^T: the z row of M is
-// sum_i m_i e3^T Jv_i (CONTROL.md §4.3, G = g sum_i m_i Jv_i^T e3).
+// sum_i m_i e3^T Jv_i (docs/model.md §6, G = g sum_i m_i Jv_i^T e3).
 Vec8 gravity_from_mass(const VehicleParams& p, const Mat8& m) {
   return p.g * m.row(kZ).transpose();
 }
@@ -259,7 +259,7 @@ Mat86 input_matrix(const VehicleParams& p, const Vec8& q, const ActuatorGains& g
   const Mat3 rb = body_rotation(q);
   const Mat3 qbt = euler_rate_map_body(q).transpose();  // Q_b^T = T_b^T R_b
   // Body moments in body-axis order (m_x, m_y, m_z) = (N row phi, N row theta, N row psi):
-  // eq. (7) read literally would put the roll moment on the psi row (CONTROL.md §1.3).
+  // eq. (7) read literally would put the roll moment on the psi row (docs/model.md §7.2).
   Eigen::Matrix<double, 3, 6> moments;
   moments.row(0) = n.row(kPhi);
   moments.row(1) = n.row(kTheta);
@@ -371,7 +371,7 @@ Vec6 hover_inputs(const VehicleParams& p, bool payload) {
   const Vec8 q = Vec8::Zero();
   const Vec8 g = gravity_vector(p, q, payload);
   const Mat86 b = input_matrix(p, q);
-  // Rows z .. theta2 (B6 of CONTROL.md §1.3); x and y need no force with the body level.
+  // Rows z .. theta2 (B6, docs/model.md §7.2); x and y need no force with the body level.
   const Eigen::Matrix<double, 6, 6> b6 = b.bottomRows<6>();
   return b6.partialPivLu().solve(g.tail<6>());
 }

@@ -121,7 +121,8 @@ std::string make_config(const ParticipantConfig& config) {
   xml += "<ParticipantIndex>auto</ParticipantIndex>";
   xml += "<MaxAutoParticipantIndex>40</MaxAutoParticipantIndex>";
   if (loopback) xml += "<Peers><Peer address=\"127.0.0.1\"/></Peers>";
-  // Short leases: a killed service is noticed well under a second (DESIGN.md).
+  // Short leases: a killed service is noticed well under a second
+  // (docs/architecture.md, "QoS table").
   xml += "<LeaseDuration>1s</LeaseDuration><SPDPInterval>200ms</SPDPInterval>";
   xml += "</Discovery></Domain></CycloneDDS>";
   return xml;

@@ -101,7 +101,8 @@ void apply_qos(EntityQos& q, const Qos& qos) {
     q.liveliness().kind = fdds::AUTOMATIC_LIVELINESS_QOS;
     q.liveliness().lease_duration = duration_of(qos.liveliness_lease);
   }
-  // Data-sharing dropped samples with keep-last 1 on this Fast DDS (DESIGN.md): off everywhere.
+  // Data-sharing dropped samples with keep-last 1 on this Fast DDS: off everywhere
+  // (docs/architecture.md, "QoS table").
   q.data_sharing().off();
   if constexpr (requires { q.representation(); }) {
     q.representation().m_value.clear();
@@ -130,8 +131,8 @@ class FastParticipant final : public fdds::DomainParticipantListener {
     const InterfaceAddress itf = resolve_interface(config.interface);
     fdds::DomainParticipantQos qos = fdds::PARTICIPANT_QOS_DEFAULT;
     qos.name(config.name);
-    // UDP on one interface only (DESIGN.md, "Network reach"): the whitelist keeps every socket
-    // on it; unicast initial peers replace multicast discovery on loopback.
+    // UDP on one interface only (docs/architecture.md, "Network reach"): the whitelist keeps every
+    // socket on it; unicast initial peers replace multicast discovery on loopback.
     qos.transport().use_builtin_transports = false;
     auto udp = std::make_shared<eprosima::fastdds::rtps::UDPv4TransportDescriptor>();
     udp->interfaceWhiteList.push_back(itf.ipv4);
@@ -154,7 +155,8 @@ class FastParticipant final : public fdds::DomainParticipantListener {
     }
     builtin.metatrafficUnicastLocatorList.push_back(udp_locator(itf.ipv4));
     qos.wire_protocol().default_unicast_locator_list.push_back(udp_locator(itf.ipv4));
-    // Short leases: a killed service is noticed well under a second (DESIGN.md).
+    // Short leases: a killed service is noticed well under a second
+    // (docs/architecture.md, "QoS table").
     builtin.discovery_config.leaseDuration = Duration_t(1, 0);
     builtin.discovery_config.leaseDuration_announcementperiod = Duration_t(0, 200000000);
 

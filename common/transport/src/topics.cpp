@@ -12,7 +12,7 @@ constexpr Qos control_path_qos() {
   return Qos{Reliability::best_effort, 1, Durability::volatile_, 3ms, kLivelinessLease};
 }
 
-// DESIGN.md's table as implemented; docs/architecture.md prints it.
+// The QoS table of docs/architecture.md ("QoS table"), which prints it with its reasons.
 const std::array<TopicSpec, 14> kTopics{{
     {TopicId::measurement, "amsys/measurement", MessageKind::Measurement, true, control_path_qos(),
      "control rate"},

@@ -6,7 +6,7 @@
 #include "amsys/model/types.hpp"
 
 // Attitude reference (paper eq. 16) and allocation (paper eq. 17) with B6 = B(3:8, 1:6) of the
-// NOMINAL input matrix (CONTROL.md §1.4). The controller never sees the plant's faulty gains.
+// NOMINAL input matrix (docs/control.md §2.5). The controller never sees the plant's faulty gains.
 namespace amsys::control {
 
 struct AttitudeReference {

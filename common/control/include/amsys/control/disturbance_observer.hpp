@@ -4,7 +4,7 @@
 
 #include "amsys/model/types.hpp"
 
-// Disturbance observer of the inner loop (paper eqs. 8-12, CONTROL.md §5.1 and §5.3), one
+// Disturbance observer of the inner loop (paper eqs. 8-12, docs/control.md §2.2), one
 // first-order filter Q_i = g_i/(s + g_i) per generalized coordinate:
 //   τ̂_dis = Q (τ - Mn s q̇) = Q (τ + Mn g q̇) - Mn g q̇          (no explicit q̈ needed)
 // discretised exactly for a zero-order-hold input. The ζ loop [x y z ψ θ1 θ2] and the σ loop

@@ -2,7 +2,7 @@
 
 #include <Eigen/Core>
 
-// Hildreth's quadratic programming procedure (CONTROL.md §6.7, as in Wang's book):
+// Hildreth's quadratic programming procedure (docs/control.md §2.4, as in Wang's book):
 //   min ½ η^T E η + η^T f   subject to   M η ≤ γ
 // solved through its dual by Gauss-Seidel sweeps on the multipliers λ ≥ 0. It never fails: for
 // conflicting constraints it returns a compromise after the sweep limit.

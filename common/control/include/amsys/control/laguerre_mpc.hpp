@@ -3,7 +3,7 @@
 #include <Eigen/Core>
 
 // Liuping Wang's continuous-time Laguerre MPC with exponential weighting and a prescribed degree
-// of stability, for one SISO axis of the DOb-linearised plant (paper eqs. 13-15, CONTROL.md §6).
+// of stability, for one SISO axis of the DOb-linearised plant (eqs. 13-15, docs/control.md §2.3).
 namespace amsys::control {
 
 // Upper bound on the number of Laguerre terms, so that the run-time matrices are fixed-size.
@@ -13,7 +13,7 @@ inline constexpr int kMaxLaguerreTerms = 16;
 struct LaguerreParams {
   double pole = 0.6;        // a = p, Laguerre scaling pole, 1/s
   int terms = 6;            // b = N, number of Laguerre terms
-  double horizon_s = 70.0;  // Tp, prediction window in seconds (CONTROL.md §6.8)
+  double horizon_s = 70.0;  // Tp, prediction window in seconds (docs/control.md §2.6)
   double alpha = 10.0;      // exponential weight α, 1/s (design model A - αI)
   double beta = 5.0;        // prescribed degree of stability β, 1/s (CARE of A + βI)
 };
@@ -22,7 +22,8 @@ struct LaguerreParams {
 void validate_laguerre_params(const LaguerreParams& p);
 
 // Augmented design model of eq. (14), x = [q̈; q̇; q], input u̇_mpc. The paper prints "Cp 1" in the
-// corner of A; Wang's augmentation (and stability of the design) needs 0 there (CONTROL.md §6.1).
+// corner of A; Wang's augmentation (and stability of the design) needs 0 there
+// (docs/control.md §2.3).
 struct AxisModel {
   Eigen::Matrix3d a;
   Eigen::Vector3d b;
@@ -30,7 +31,7 @@ struct AxisModel {
 };
 AxisModel augmented_axis_model();
 
-// A_l and L(0) of the Laguerre network L̇ = A_l L (CONTROL.md §6.2).
+// A_l and L(0) of the Laguerre network L̇ = A_l L (docs/control.md §2.3).
 Eigen::MatrixXd laguerre_generator(double pole, int terms);
 Eigen::VectorXd laguerre_initial(double pole, int terms);
 
@@ -40,10 +41,11 @@ struct OmegaPsi {
   Eigen::MatrixXd omega;  // N x N
   Eigen::MatrixXd psi;    // N x 3
 };
-// Exact: Lyapunov equation of the composite system [x̃; ν] (CONTROL.md §6.4 (a)).
+// Exact: Lyapunov equation of the composite system [x̃; ν] (docs/control.md §2.3 (a)).
 OmegaPsi omega_psi_lyapunov(const LaguerreParams& p, const Eigen::Matrix3d& q_alpha);
 // Cross-check: Wang's Sylvester recursion for φ(τ) and composite Simpson quadrature with a step
-// of about `step_s` (CONTROL.md §6.4 (b)); the R term is integrated too, not approximated by I.
+// of about `step_s` (docs/control.md §2.3 (b)); the R term is integrated too, not approximated
+// by I.
 OmegaPsi omega_psi_quadrature(const LaguerreParams& p, const Eigen::Matrix3d& q_alpha,
                               double step_s);
 
@@ -70,7 +72,7 @@ LaguerreMpcDesign design_laguerre_mpc(const LaguerreParams& p,
                                       double quadrature_step_s = 5e-4);
 
 // Row vector r with u(τ) - u(0) = ∫_0^τ u̇ = r η for the actual (unweighted) input rate
-// u̇(τ) = e^{ατ} L(τ)^T η (CONTROL.md §6.7): r = L(0)^T ∫_0^τ e^{(A_l^T + αI) s} ds.
+// u̇(τ) = e^{ατ} L(τ)^T η (docs/control.md §2.4): r = L(0)^T ∫_0^τ e^{(A_l^T + αI) s} ds.
 Eigen::RowVectorXd predicted_input_change_row(const LaguerreMpcDesign& d, double tau_s);
 
 }  // namespace amsys::control

@@ -39,7 +39,7 @@ struct EstimatorSettings {
   model::Vec8 kf_measurement_std = model::Vec8::Constant(5e-3);
 };
 
-// How the actuator limits enter the MPC (CONTROL.md §6.7; mapping in docs/control.md).
+// How the actuator limits enter the MPC (docs/control.md §2.4).
 struct ConstraintSettings {
   bool enabled = true;
   model::Vec6 u_min = model::Vec6::Zero();  // Table 1 (controller limits, also the last guard)
@@ -61,7 +61,7 @@ struct ControllerProfile {
   double period_s = 1e-3;  // control period Ts
   std::array<AxisTuning, kAxisCount> axes{};
   EstimatorSettings estimator;
-  bool feedforward = false;  // x_s = [q̈_r; q̇_r; q_r] (CONTROL.md §6.6) instead of [0; 0; q_r]
+  bool feedforward = false;  // x_s = [q̈_r; q̇_r; q_r] (docs/control.md §2.3) instead of [0; 0; q_r]
   AttitudeReferenceMode attitude_reference = AttitudeReferenceMode::kSmallAngle;
   ConstraintSettings constraints;
 };
@@ -73,7 +73,8 @@ ControllerProfile parse_controller_profile(const std::string& yaml_text, const s
                                            const std::string& name);
 std::vector<std::string> list_controller_profiles(const std::string& yaml_path);
 
-// The default controller profiles file: the shipped deploy/config/controller.yaml (util::shipped_file).
+// The default controller profiles file: the shipped deploy/config/controller.yaml
+// (util::shipped_file).
 std::string default_controller_file(const std::string& executable_path);
 
 }  // namespace amsys::control

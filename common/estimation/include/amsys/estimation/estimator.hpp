@@ -7,8 +7,8 @@
 
 #include "amsys/model/types.hpp"
 
-// State estimators that turn noisy measured q into (q̂, q̇̂) for the controller (CONTROL.md §5.2,
-// §5.3 and §6.9). Both kinds share one interface so that a profile selects them:
+// State estimators that turn noisy measured q into (q̂, q̇̂) for the controller
+// (docs/control.md §2.1). Both kinds share one interface so that a profile selects them:
 //   lpf: the paper's pseudo-derivative q̇̂ = g_v s/(s + g_v) q, q̂ = q (g_v = 100 rad/s);
 //   kf:  a steady-state Kalman filter per axis on [q, q̇, d] that uses the known input
 //        (the generalized force of the last applied command divided by a nominal rigid-body

@@ -2,17 +2,17 @@
 
 #include <Eigen/Core>
 
-// Offline linear algebra for the controller design (CONTROL.md §6.4-§6.5) and the estimator's
+// Offline linear algebra for the controller design (docs/control.md §2.3) and the estimator's
 // gains. These run once when a profile is loaded, never in the control loop, so they use
 // dynamic-size matrices; eigenvalues() is the project's one instantiation of Eigen's EigenSolver.
 namespace amsys::linalg {
 
 // Solves the continuous Lyapunov equation F^T X + X F + W = 0 by its Kronecker form
-// (I ⊗ F^T + F^T ⊗ I) vec X = -vec W (CONTROL.md §6.4 (a)). Needs F Hurwitz for X to be the
+// (I ⊗ F^T + F^T ⊗ I) vec X = -vec W (docs/control.md §2.3 (a)). Needs F Hurwitz for X to be the
 // integral of e^{F^T t} W e^{F t}; the result is symmetrised when W is symmetric.
 Eigen::MatrixXd solve_continuous_lyapunov(const Eigen::MatrixXd& f, const Eigen::MatrixXd& w);
 
-// Stabilising solution P of the CARE  P A + A^T P - P B R^-1 B^T P + Q = 0 (CONTROL.md §6.5):
+// Stabilising solution P of the CARE  P A + A^T P - P B R^-1 B^T P + Q = 0 (docs/control.md §2.3):
 // stable invariant subspace of the Hamiltonian [A, -B R^-1 B^T; -Q, -A^T] (P = X2 X1^-1), then
 // Newton-Kleinman steps to polish it to machine precision. Throws std::runtime_error if (A, B)
 // has no stabilising solution (Hamiltonian eigenvalues on the imaginary axis).

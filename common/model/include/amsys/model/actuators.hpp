@@ -26,7 +26,7 @@ std::string_view actuator_name(Actuator a);
 std::optional<Actuator> parse_actuator(std::string_view name);
 
 // How the real actuators differ from the nominal model (1 = nominal). The controller's model
-// always uses the defaults; only the plant applies other values (CONTROL.md §4.4).
+// always uses the defaults; only the plant applies other values (docs/model.md §7.3, §10).
 struct ActuatorGains {
   std::array<double, 4> thrust_efficiency{1, 1, 1, 1};  // lambda_j: F_applied = lambda_j F_cmd
   std::array<double, 4> drag_ratio_gain{1, 1, 1, 1};    // gamma_j,applied = gain_j gamma_j

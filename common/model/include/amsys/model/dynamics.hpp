@@ -12,7 +12,7 @@
 // Derivation and every equation: docs/model.md. No heap allocation in any of these functions.
 namespace amsys::model {
 
-// B(q) = H N (eqs. 6-7) with the moment rows taken in body-axis order (CONTROL.md §1.3):
+// B(q) = H N (eqs. 6-7) with the moment rows taken in body-axis order (docs/model.md §7.2):
 // rows x, y, z = R_b e3 F_j; rows psi, theta, phi = T_b^T R_b m_b with m_b = (m_x, m_y, m_z);
 // rows theta1, theta2 = Ktau. `gains` scale the real actuators (plant); controllers pass none.
 Mat86 input_matrix(const VehicleParams& params, const Vec8& q, const ActuatorGains& gains = {});

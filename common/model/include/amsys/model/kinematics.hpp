@@ -6,7 +6,7 @@
 #include "amsys/model/params.hpp"
 #include "amsys/model/types.hpp"
 
-// Kinematics of the quadrotor + 2-link arm (paper eqs. 3-4, CONTROL.md §1.2 and §3). The
+// Kinematics of the quadrotor + 2-link arm (paper eqs. 3-4, docs/model.md §3). The
 // templates take any scalar with sin/cos found by argument-dependent lookup (double,
 // Eigen::AutoDiffScalar) so that the dynamics can differentiate them exactly.
 namespace amsys::model {
@@ -37,7 +37,7 @@ Mat3T<S> body_rotation(const S& psi, const S& theta, const S& phi) {
   return r;
 }
 
-// T_b: world angular velocity omega = T_b [psi_dot, theta_dot, phi_dot] (CONTROL.md §1.2).
+// T_b: world angular velocity omega = T_b [psi_dot, theta_dot, phi_dot] (docs/model.md §3.1).
 template <typename S>
 Mat3T<S> euler_rate_map_world(const S& psi, const S& theta) {
   using std::cos;
@@ -141,7 +141,7 @@ Pose end_effector_pose(const VehicleParams& params, const Vec8& q);
 // Rows 0-2 linear velocity, rows 3-5 angular velocity; columns ordered like q.
 Mat68 end_effector_jacobian(const VehicleParams& params, const Vec8& q);
 
-// Jacobians of a point fixed in a body (CONTROL.md §4.2): `r_b` is its position in Sigma_b;
+// Jacobians of a point fixed in a body (docs/model.md §3.3): `r_b` is its position in Sigma_b;
 // `joints` says how many joints lie between Sigma_b and the body (0, 1 or 2).
 Mat38 point_jacobian(const VehicleParams& params, const Vec8& q, const Vec3& r_b, int joints);
 Mat38 angular_jacobian(const VehicleParams& params, const Vec8& q, int joints);

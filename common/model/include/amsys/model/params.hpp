@@ -16,7 +16,7 @@ struct DhRow {
   double alpha = 0.0;         // rad, link twist
 };
 
-// Physical parameters of the quadrotor + 2-link arm (CONTROL.md §2.3 and §3 by default).
+// Physical parameters of the quadrotor + 2-link arm (docs/model.md §2 by default).
 // Built once by load_vehicle_params() or default_vehicle_params() and then only read: every
 // algorithm takes it as `const VehicleParams&`. Validated on construction
 // (validate_vehicle_params).
@@ -44,7 +44,7 @@ struct VehicleParams {
   double L1 = 0.0;  // = dh[0].a, m
   double L2 = 0.0;  // = dh[1].a, m (joint-2 axis to end-effector point)
 
-  // Links: CoM on the link's x axis at lc_i from joint i (CONTROL.md §4.1), inertia about the
+  // Links: CoM on the link's x axis at lc_i from joint i (docs/model.md §3.2), inertia about the
   // CoM in the DH frame i axes.
   double link1_mass = 0.0;
   double lc1 = 0.0;
@@ -67,7 +67,8 @@ struct VehicleParams {
   std::string source;  // file the values came from, or "built-in"
 };
 
-// The CONTROL.md §2.3 / §3 set, without reading a file (same values as deploy/config/vehicle.yaml).
+// The proposed set of docs/model.md §2, without reading a file (same values as
+// deploy/config/vehicle.yaml).
 const VehicleParams& default_vehicle_params();
 
 // Loads and validates a vehicle file. Throws amsys::ConfigError naming the file and the key

@@ -10,7 +10,7 @@ struct AxisState {
 };
 
 // One quintic polynomial q(t) = Σ c_k (t − t0)^k, k = 0…5, on [t0, t0 + T], fixed by its boundary
-// values (CONTROL.md §7.2). The eight numbers {t0, T, start, end} are the whole description:
+// values (docs/control.md §2.7). The eight numbers {t0, T, start, end} are the whole description:
 // whoever holds them (amsys-sim, the planner service, a controller across DDS) samples the same
 // values, because the coefficients are always computed from them by this one class. Outside [t0, t0
 // + T] the segment holds its boundary state: before t0 the start, after the end the end (exactly,
@@ -19,7 +19,7 @@ class QuinticSegment {
  public:
   QuinticSegment() = default;
   QuinticSegment(double t0_s, double duration_s, AxisState start, AxisState end);
-  // Rest-to-rest: q0 → qf with zero velocity and acceleration at both ends (the §7.2 form).
+  // Rest-to-rest: q0 → qf with zero velocity and acceleration at both ends (docs/control.md §2.7).
   static QuinticSegment rest_to_rest(double t0_s, double duration_s, double q0, double qf);
 
   AxisState sample(double t_s) const;

@@ -22,7 +22,7 @@ std::optional<int> actuator_index(
     std::string_view name);  // "rotor1" … "rotor4", "joint1", "joint2"
 std::string actuator_name(int index);
 
-// Loss of efficiency of one actuator (CONTROL.md §4.4): the plant applies (1 − loss) times the
+// Loss of efficiency of one actuator (docs/model.md §10): the plant applies (1 − loss) times the
 // command, reached linearly over `ramp_s` (0: abrupt), held for `duration_s` (infinite: stays).
 struct FaultEvent {
   int actuator = 0;
@@ -44,7 +44,7 @@ struct ScenarioEvent {
   std::string label;        // short human name, e.g. "rotor1 -20%"
 };
 
-// Sensor noise on every measured component of q (CONTROL.md §4.4).
+// Sensor noise on every measured component of q (docs/model.md §12).
 struct NoiseSpec {
   bool enabled = true;
   double mean = 1e-3;

@@ -8,7 +8,7 @@
 
 namespace amsys::planning {
 
-// ζ_r, ζ̇_r, ζ̈_r at one instant: what the controller takes as reference (CONTROL.md §6.6).
+// ζ_r, ζ̇_r, ζ̈_r at one instant: what the controller takes as reference (docs/control.md §2.3).
 struct ZetaReference {
   Vec6 position = Vec6::Zero();
   Vec6 velocity = Vec6::Zero();
@@ -26,7 +26,7 @@ struct TrajectorySegment {
 
   // Holding ζ from t0 on.
   static TrajectorySegment hold(double t0_s, const Vec6& zeta);
-  // Rest-to-rest quintic from `from` to `to` (CONTROL.md §7.2).
+  // Rest-to-rest quintic from `from` to `to` (docs/control.md §2.7).
   static TrajectorySegment rest_to_rest(double t0_s, double duration_s, const Vec6& from,
                                         const Vec6& to);
   // From an arbitrary state (e.g. the middle of a running segment) to rest at `to`.

@@ -1,6 +1,6 @@
 #pragma once
-// The project's topics and their QoS: one table, shared by both backends (DESIGN.md, "Topics and
-// QoS").
+// The project's topics and their QoS: one table, shared by both backends (docs/architecture.md,
+// "QoS table").
 
 #include <chrono>
 #include <cstdint>
@@ -43,8 +43,8 @@ enum class TopicId : std::uint8_t {
   latency_pong,
 };
 
-// How the control loop runs (DESIGN.md, "Time, rates and loop modes"): lockstep makes the
-// control-path topics reliable so that no sample of the loop is ever lost.
+// How the control loop runs (docs/architecture.md, "Services, time and loop modes"): lockstep makes
+// the control-path topics reliable so that no sample of the loop is ever lost.
 enum class LoopMode : std::uint8_t { realtime, lockstep };
 
 struct TopicSpec {
@@ -66,7 +66,8 @@ std::optional<TopicId> find_topic(std::string_view name);
 Qos topic_qos(TopicId id, LoopMode mode = LoopMode::realtime,
               std::chrono::nanoseconds control_period = std::chrono::milliseconds(1));
 
-// Deadline of the control-path topics in control periods (DESIGN.md: 3 periods on one host).
+// Deadline of the control-path topics in control periods: 3 on one host (docs/architecture.md,
+// "QoS table").
 inline constexpr int kControlDeadlinePeriods = 3;
 // Lockstep: the plant waits until every reliable reader has acknowledged truth and measurements
 // every kLockstepAckEvery steps; the recorded topics keep kLockstepHistoryDepth samples, so a

@@ -1,5 +1,5 @@
 #pragma once
-// Vendor-neutral typed publish/subscribe over DDS (DESIGN.md, "Layers and folders").
+// Vendor-neutral typed publish/subscribe over DDS (docs/architecture.md, "Transport API").
 //
 //   auto participant = Participant::create(config);          // Fast DDS or Cyclone DDS
 //   auto writer = participant->writer<msg::Measurement>(TopicId::measurement);
@@ -37,8 +37,8 @@ std::string_view vendor_name(Vendor vendor);
 struct ParticipantConfig {
   Vendor vendor = kDefaultVendor;
   int domain = 0;
-  // Empty: loopback only (DESIGN.md, "Network reach"). Otherwise an interface name or IPv4
-  // address; DDS then uses that interface only.
+  // Empty: loopback only (docs/architecture.md, "Network reach"). Otherwise an interface name or
+  // IPv4 address; DDS then uses that interface only.
   std::string interface;
   std::string name = "amsys";
   LoopMode mode = LoopMode::realtime;

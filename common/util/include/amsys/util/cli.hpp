@@ -6,7 +6,7 @@
 
 namespace amsys::util {
 
-// Flags every executable takes (DESIGN.md, "Conventions").
+// Flags every executable takes (docs/architecture.md, "Conventions").
 struct CommonOptions {
   std::string dds;     // fastdds | cyclonedds; empty: AMSYS_DDS, else the default vendor
   int domain = 0;      // DDS domain id

@@ -17,7 +17,7 @@ class ConfigError : public std::runtime_error {
   using std::runtime_error::runtime_error;
 };
 
-// Exit codes shared by every executable (DESIGN.md, "Conventions").
+// Exit codes shared by every executable (docs/architecture.md, "Conventions").
 inline constexpr int kExitOk = 0;
 inline constexpr int kExitFailure = 1;
 inline constexpr int kExitUsage = 2;
