@@ -51,7 +51,7 @@ Eigen::Matrix<double, N, 1> vector_from(const nlohmann::json& j) {
 }  // namespace
 
 TEST(ModelTool, EvalPrintsTheLibraryTermsForAnyState) {
-  const ToolRun r = run("eval --config " AMSYS_VEHICLE_YAML
+  const ToolRun r = run("eval --vehicle " AMSYS_VEHICLE_YAML
                         " --q 0.1,0.2,1,0.3,0.2,-0.1,0.4,-0.3 --qd 0.1,-0.2,0.3,0.5,-0.4,0.6,1,-2"
                         " --u 3,2.5,3.2,2.8,0.2,-0.1 --payload --compact");
   ASSERT_EQ(r.exit_code, 0) << r.out;
@@ -79,7 +79,7 @@ TEST(ModelTool, EvalPrintsTheLibraryTermsForAnyState) {
 
 TEST(ModelTool, HoverPrintsQuarterWeightPerRotor) {
   for (const bool payload : {false, true}) {
-    const ToolRun r = run(std::string("hover --compact --config " AMSYS_VEHICLE_YAML) +
+    const ToolRun r = run(std::string("hover --compact --vehicle " AMSYS_VEHICLE_YAML) +
                           (payload ? " --payload" : ""));
     ASSERT_EQ(r.exit_code, 0) << r.out;
     const nlohmann::json j = nlohmann::json::parse(r.out);
@@ -91,10 +91,12 @@ TEST(ModelTool, HoverPrintsQuarterWeightPerRotor) {
 }
 
 TEST(ModelTool, BadArgumentsExitTwoWithOneLine) {
+  // --config means the controller profiles file elsewhere; the vehicle file is --vehicle.
   for (const std::string args :
        {"eval --q 1,2,3", "eval --q 1,2,3,4,5,6,7,x", "eval --q 1,2,3,4,5,6,7,8 --u 1,2",
         "eval --q 1,2,3,4,5,6,7,8,", "eval --q 1,2,3,4,5,6,7,nan",
-        "eval --q 1,2,3,4,5,6,7,8 --config /nonexistent.yaml", "", "frobnicate"}) {
+        "eval --q 1,2,3,4,5,6,7,8 --vehicle /nonexistent.yaml",
+        "eval --q 1,2,3,4,5,6,7,8 --config " AMSYS_VEHICLE_YAML, "", "frobnicate"}) {
     const ToolRun r = run(args);
     EXPECT_EQ(r.exit_code, 2) << args << ": " << r.out;
     EXPECT_EQ(r.out.find('\n'), r.out.size() - 1) << args << ": " << r.out;
@@ -109,4 +111,5 @@ TEST(ModelTool, HelpExitsZero) {
   EXPECT_EQ(r.exit_code, 0);
   EXPECT_NE(r.out.find("eval"), std::string::npos);
   EXPECT_NE(r.out.find("hover"), std::string::npos);
+  EXPECT_NE(r.out.find("--vehicle"), std::string::npos);
 }

@@ -119,8 +119,10 @@ int main(int argc, char** argv) {
   app.require_subcommand(1);
   app.fallthrough();
   amsys::util::CommonOptions common;
-  std::string config;
-  app.add_option("--config", config,
+  // --vehicle, as in every executable that reads the vehicle file (docs/architecture.md,
+  // "Conventions"); --config names the controller profiles file elsewhere.
+  std::string vehicle_file;
+  app.add_option("--vehicle", vehicle_file,
                  "vehicle parameter file (default: deploy/config/vehicle.yaml beside the build, "
                  "else in the checkout it was built from, else relative to the working "
                  "directory)");
@@ -145,7 +147,7 @@ int main(int argc, char** argv) {
 
   return amsys::util::run_main(app, argc, argv, common, [&]() {
     const std::string file =
-        config.empty() ? default_vehicle_file(executable_path(argv[0])) : config;
+        vehicle_file.empty() ? default_vehicle_file(executable_path(argv[0])) : vehicle_file;
     const VehicleParams params = load_vehicle_params(file);
     json out;
     if (*eval) {
