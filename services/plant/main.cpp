@@ -103,19 +103,20 @@ int main(int argc, char** argv) {
     auto meas_writer = participant->writer<msg::Measurement>(TopicId::measurement);
     auto truth_writer = participant->writer<msg::Truth>(TopicId::truth);
     auto state_writer = participant->writer<msg::PlantFaultState>(TopicId::plant_fault_state);
-    PlantLoop loop(node,
-                   {.publish =
-                        [&](const model::PlantSample& y) {
-                          meas_writer->write(measurement_message(y));
-                          truth_writer->write(truth_message(vehicle, y));
-                        },
-                    .publish_state = [&](const msg::PlantFaultState& s) { state_writer->write(s); },
-                    .wait_for_acks =
-                        [&](std::chrono::nanoseconds timeout) {
-                          return truth_writer->wait_for_acks(timeout) &&
-                                 meas_writer->wait_for_acks(timeout);
-                        }},
-                   lo);
+    PlantLoop loop(
+        node,
+        {.publish =
+             [&](const model::PlantSample& y) {
+               meas_writer->write(measurement_message(y));
+               truth_writer->write(truth_message(vehicle, y));
+             },
+         .resend = [&](const model::PlantSample& y) { meas_writer->write(measurement_message(y)); },
+         .publish_state = [&](const msg::PlantFaultState& s) { state_writer->write(s); },
+         .wait_for_acks =
+             [&](std::chrono::nanoseconds timeout) {
+               return truth_writer->wait_for_acks(timeout) && meas_writer->wait_for_acks(timeout);
+             }},
+        lo);
     std::atomic<std::uint64_t> deadline_events{0};
     const auto readers = subscribe(*participant, loop, deadline_events);
     spdlog::info("{} mode, {:.0f} Hz, {} steps{}, noise {}, seed {}", o.mode, rate, lo.steps,

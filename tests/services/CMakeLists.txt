@@ -52,6 +52,8 @@ if(TARGET amsys_runtime AND TARGET amsys_sim
   target_compile_definitions(test_core_estimator_node PRIVATE
     AMSYS_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 endif()
+amsys_add_gtest(test_core_plant_loop LABEL services TIMEOUT 60
+  SOURCES test_core_plant_loop.cpp LIBS amsys_runtime)
 amsys_add_gtest(test_core_convert LABEL services TIMEOUT 60
   SOURCES test_core_convert.cpp LIBS amsys_runtime)
 target_compile_definitions(test_core_convert PRIVATE AMSYS_SOURCE_DIR="${PROJECT_SOURCE_DIR}")

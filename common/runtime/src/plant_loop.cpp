@@ -5,6 +5,7 @@
 #include "amsys/runtime/convert.hpp"
 #include "amsys/runtime/refusals.hpp"
 #include "amsys/util/logging.hpp"
+#include "amsys/util/system.hpp"
 #include "amsys/util/time.hpp"
 
 namespace amsys::runtime {
@@ -51,9 +52,9 @@ void PlantLoop::on_command(const msg::ActuatorCommand& c) {
   step_and_publish(false);
   if (!lockstep_done() && counts_.steps % options_.ack_every != 0) {
     port_.publish(node_.last());
-  } else {
-    main_turn_ = true;
+    return;  // the plant's thread sees the progress when it next looks: no wake-up per step
   }
+  main_turn_ = true;
   cv_.notify_all();
 }
 
@@ -124,6 +125,7 @@ void PlantLoop::run(const std::function<bool()>& stop) {
 
 void PlantLoop::run_lockstep(const std::function<bool()>& stop) {
   std::unique_lock lock(mutex_);
+  const std::int64_t start_ns = util::monotonic_ns();
   started_ = true;
   port_.publish(node_.last());
   std::uint64_t seen = counts_.steps;
@@ -136,8 +138,10 @@ void PlantLoop::run_lockstep(const std::function<bool()>& stop) {
       // the acknowledgments may also deliver the commands.
       main_turn_ = false;
       lock.unlock();
+      const std::int64_t t0 = util::monotonic_ns();
       const bool acked = port_.wait_for_acks(options_.ack_timeout);
       lock.lock();
+      counts_.ack_wait_ns += util::monotonic_ns() - t0;
       if (!acked && worth_logging(++counts_.ack_timeouts)) {
         spdlog::warn("lockstep: a reader did not acknowledge within {} s (times so far: {})",
                      options_.ack_timeout.count(), counts_.ack_timeouts);
@@ -157,24 +161,27 @@ void PlantLoop::run_lockstep(const std::function<bool()>& stop) {
     if (main_turn_ || lockstep_done() || stop()) continue;
     if (++tries < give_up_tries) {
       ++counts_.resends;  // the measurement or its answer seems lost: publish it again
-      port_.publish(node_.last());
+      port_.resend(node_.last());
       continue;
     }
     ++counts_.lockstep_misses;
     spdlog::warn(
-        "lockstep: no command for measurement {} in {} s; stepping with the last valid one "
+        "lockstep: no command for measurement {} in {:.1f} s; stepping with the last valid one "
         "(misses: {})",
-        node_.last().seq, options_.give_up.count(), counts_.lockstep_misses);
+        node_.last().seq, 1e-3 * static_cast<double>(options_.give_up.count()),
+        counts_.lockstep_misses);
     step_and_publish(false);
     if (!lockstep_done()) port_.publish(node_.last());
     seen = counts_.steps;
     tries = 0;
   }
+  counts_.loop_ns = util::monotonic_ns() - start_ns;
 }
 
 void PlantLoop::run_realtime(const std::function<bool()>& stop) {
   const auto period = std::chrono::nanoseconds(util::nanoseconds(node_.plant().options().dt));
   auto next = std::chrono::steady_clock::now();
+  const std::int64_t start_ns = util::monotonic_ns();
   while ((options_.steps == 0 || counts_.steps < options_.steps) && !stop()) {
     std::this_thread::sleep_until(next);
     next += period;
@@ -191,16 +198,20 @@ void PlantLoop::run_realtime(const std::function<bool()>& stop) {
     const std::string line = failsafe_log_.after_step(node_, node_.last().t);
     if (!line.empty()) spdlog::warn("{}", line);
   }
+  counts_.loop_ns = util::monotonic_ns() - start_ns;
 }
 
 std::string PlantLoop::summary() const {
   std::lock_guard lock(mutex_);
   const PlantLoopCounts& n = counts_;
   return fmt::format(
-      "stopped at t={:.3f} s after {} steps: refused commands {}, missed deadlines {}, failsafe "
+      "stopped at t={:.3f} s after {} steps in {:.3f} s of wall time ({:.1f} us per step; waiting "
+      "for acknowledgments {:.3f} s): refused commands {}, missed deadlines {}, failsafe "
       "entries {}, overruns {}, lockstep misses {}, re-sent measurements {}, acknowledgment "
       "timeouts {}, commands from the future {}",
-      node_.plant().time(), n.steps, node_.refused_commands(), node_.missed_deadlines(),
+      node_.plant().time(), n.steps, 1e-9 * static_cast<double>(n.loop_ns),
+      n.steps > 0 ? 1e-3 * static_cast<double>(n.loop_ns) / static_cast<double>(n.steps) : 0.0,
+      1e-9 * static_cast<double>(n.ack_wait_ns), node_.refused_commands(), node_.missed_deadlines(),
       node_.failsafe_entries(), n.overruns, n.lockstep_misses, n.resends, n.ack_timeouts,
       n.future_commands);
 }

@@ -124,7 +124,14 @@ std::string make_config(const ParticipantConfig& config) {
   // Short leases: a killed service is noticed well under a second
   // (docs/architecture.md, "QoS table").
   xml += "<LeaseDuration>1s</LeaseDuration><SPDPInterval>200ms</SPDPInterval>";
-  xml += "</Discovery></Domain></CycloneDDS>";
+  xml += "</Discovery>";
+  if (config.mode == LoopMode::lockstep) {
+    // The heartbeat period of the lockstep topics (topics.hpp): Cyclone sets it per domain.
+    const std::string hb = std::to_string(kLockstepHeartbeatPeriod.count()) + "ms";
+    xml += "<Internal><HeartbeatInterval min=\"1ms\" minsched=\"1ms\" max=\"" + hb + "\">" + hb +
+           "</HeartbeatInterval></Internal>";
+  }
+  xml += "</Domain></CycloneDDS>";
   return xml;
 }
 

@@ -88,7 +88,7 @@ Qos topic_qos(TopicId id, LoopMode mode, std::chrono::nanoseconds control_period
     qos.reliability = Reliability::reliable;
     qos.durability = Durability::transient_local;
     qos.history_depth = kLockstepHistoryDepth;
-    qos.heartbeat_period = 5ms;
+    qos.heartbeat_period = kLockstepHeartbeatPeriod;
   }
   return qos;
 }

@@ -30,6 +30,9 @@ namespace amsys::runtime {
 struct PlantPort {
   // Measurement and truth of a sample (every period).
   std::function<void(const model::PlantSample&)> publish;
+  // Lockstep: the measurement of a sample again, when its answer seems lost (the truth is not
+  // sent twice: its readers are reliable and would count a second copy as a late sample).
+  std::function<void(const model::PlantSample&)> resend;
   // The fault state (on change and every 100 ms of plant time).
   std::function<void(const msg::PlantFaultState&)> publish_state;
   // Lockstep: wait until every reliable reader has acknowledged what was published so far;
@@ -40,9 +43,9 @@ struct PlantPort {
 struct PlantLoopOptions {
   bool lockstep = false;
   std::uint64_t steps = 0;  // 0: until stop is requested
-  std::uint64_t ack_every = 256;
+  std::uint64_t ack_every = 512;
   std::chrono::milliseconds resend_after{200};
-  std::chrono::seconds give_up{10};
+  std::chrono::milliseconds give_up{10000};
   std::chrono::seconds ack_timeout{5};
 };
 
@@ -53,6 +56,8 @@ struct PlantLoopCounts {
   std::uint64_t lockstep_misses = 0;   // lockstep: measurements given up on
   std::uint64_t resends = 0;           // lockstep: measurements published again
   std::uint64_t ack_timeouts = 0;      // lockstep: readers that did not acknowledge in time
+  std::int64_t loop_ns = 0;            // wall time of the loop, first measurement to last step
+  std::int64_t ack_wait_ns = 0;        // lockstep: of it, waiting for acknowledgments
   std::uint64_t refused_commands = 0;  // from the wire: invalid values
   std::uint64_t stale_commands = 0;    // lockstep: answers to an earlier measurement
   std::uint64_t future_commands = 0;   // realtime: stamped ahead of plant time

@@ -71,9 +71,15 @@ Qos topic_qos(TopicId id, LoopMode mode = LoopMode::realtime,
 inline constexpr int kControlDeadlinePeriods = 3;
 // Lockstep: the plant waits until every reliable reader has acknowledged truth and measurements
 // every kLockstepAckEvery steps; the recorded topics keep kLockstepHistoryDepth samples, so a
-// reader that far behind loses none.
-inline constexpr int kLockstepAckEvery = 256;
+// reader that far behind loses none (no more than kLockstepAckEvery + 1 samples are ever
+// unacknowledged). The writers ask for acknowledgments every kLockstepHeartbeatPeriod, so such a
+// wait is short: Fast DDS per writer, Cyclone DDS for the whole participant (its heartbeat
+// interval is a domain setting; 100 ms by default, which made each wait about 150 ms and three
+// quarters of a lockstep run's wall time).
+inline constexpr int kLockstepAckEvery = 512;
 inline constexpr int kLockstepHistoryDepth = 1024;
+inline constexpr std::chrono::milliseconds kLockstepHeartbeatPeriod{5};
+static_assert(kLockstepAckEvery < kLockstepHistoryDepth);
 // Liveliness lease of every writer: a killed service is noticed within this time.
 inline constexpr std::chrono::milliseconds kLivelinessLease{500};
 
