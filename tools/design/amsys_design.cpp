@@ -17,6 +17,7 @@
 
 namespace {
 
+using namespace amsys;
 using nlohmann::json;
 
 json matrix(const Eigen::MatrixXd& m) {
@@ -39,6 +40,100 @@ json complex_list(const Eigen::VectorXcd& v) {
   json r = json::array();
   for (Eigen::Index i = 0; i < v.size(); ++i) r.push_back({v(i).real(), v(i).imag()});
   return r;
+}
+
+// The vehicle file given, else the installed default when there is one, else the built-in values.
+model::VehicleParams load_vehicle(std::string vehicle_file, const std::string& exe) {
+  if (vehicle_file.empty()) {
+    const std::string def = model::default_vehicle_file(exe);
+    if (std::filesystem::exists(def)) vehicle_file = def;
+  }
+  return vehicle_file.empty() ? model::default_vehicle_params()
+                              : model::load_vehicle_params(vehicle_file);
+}
+
+json profile_json(const control::ControllerProfile& profile) {
+  json out;
+  out["profile"] = profile.name;
+  out["description"] = profile.description;
+  out["source"] = profile.source;
+  out["period_s"] = profile.period_s;
+  out["feedforward"] = profile.feedforward;
+  out["attitude_reference"] =
+      profile.attitude_reference == control::AttitudeReferenceMode::kSmallAngle ? "small_angle"
+                                                                                : "exact";
+  return out;
+}
+
+json estimator_axis_json(const estimation::EstimatorConfig& ec, int i) {
+  json a;
+  a["axis"] = control::axis_name(i);
+  if (ec.kind == estimation::EstimatorKind::kLpf) {
+    a["velocity_cutoff_rad_s"] = ec.lpf_cutoff(i);
+  } else {
+    const estimation::KalmanAxis k = estimation::design_kalman_axis(
+        ec.kf_inertia(i), ec.kf_accel_noise(i), ec.kf_disturbance_noise(i),
+        ec.kf_measurement_std(i), ec.period_s);
+    a["input_inertia"] = ec.kf_inertia(i);
+    a["gain"] = row(k.gain.transpose());
+    Eigen::VectorXcd poles(3);
+    for (int j = 0; j < 3; ++j) poles(j) = k.error_poles_s[static_cast<std::size_t>(j)];
+    a["error_poles"] = complex_list(poles);
+    a["velocity_std"] = std::sqrt(k.covariance(1, 1));
+  }
+  return a;
+}
+
+json estimator_json(const estimation::EstimatorConfig& ec) {
+  json est;
+  est["type"] = estimation::to_string(ec.kind);
+  json est_axes = json::array();
+  for (int i = 0; i < control::kAxisCount; ++i) est_axes.push_back(estimator_axis_json(ec, i));
+  est["axes"] = est_axes;
+  return est;
+}
+
+json axis_json(const control::ControllerProfile& profile, const control::ControllerDesign& design,
+               int i) {
+  const control::AxisTuning& t = profile.axes[static_cast<std::size_t>(i)];
+  const control::LaguerreMpcDesign& d = design.axis(i).design;
+  json a;
+  a["axis"] = control::axis_name(i);
+  a["loop"] = (i == model::kTheta || i == model::kPhi) ? "sigma" : "zeta";
+  a["nominal_inertia"] = t.nominal_inertia;
+  a["rigid_body_inertia"] = design.rigid_body_inertia()(i);
+  a["dob_bandwidth"] = t.dob_bandwidth;
+  a["laguerre"] = {{"pole", d.params.pole},
+                   {"terms", d.params.terms},
+                   {"horizon_s", d.params.horizon_s},
+                   {"alpha", d.params.alpha},
+                   {"beta", d.params.beta}};
+  a["omega"] = matrix(d.omega);
+  a["psi"] = matrix(d.psi);
+  a["k_mpc"] = row(d.k_mpc);
+  a["k_lqr"] = row(d.k_lqr);
+  a["riccati"] = matrix(d.riccati);
+  a["eigenvalues_nominal"] = complex_list(d.mpc_eigenvalues);
+  a["eigenvalues_lqr"] = complex_list(d.lqr_eigenvalues);
+  const Eigen::Matrix4d loop = control::axis_loop_matrix(
+      design.rigid_body_inertia()(i), t.nominal_inertia, t.dob_bandwidth, d.k_mpc);
+  a["eigenvalues_with_dob"] = complex_list(control::sorted_eigenvalues(loop));
+  return a;
+}
+
+json design_json(const control::ControllerProfile& profile,
+                 const control::ControllerDesign& design) {
+  json out = profile_json(profile);
+  out["estimator"] = estimator_json(design.estimator_config());
+  json axes = json::array();
+  for (int i = 0; i < control::kAxisCount; ++i) axes.push_back(axis_json(profile, design, i));
+  out["axes"] = axes;
+  out["cascades"] = {
+      {"x_theta",
+       complex_list(control::sorted_eigenvalues(control::cascade_matrix(design, model::kX)))},
+      {"y_phi",
+       complex_list(control::sorted_eigenvalues(control::cascade_matrix(design, model::kY)))}};
+  return out;
 }
 
 }  // namespace
@@ -66,83 +161,8 @@ int main(int argc, char** argv) {
     const std::string file =
         common.config.empty() ? control::default_controller_file(exe) : common.config;
     const control::ControllerProfile profile = control::load_controller_profile(file, profile_name);
-    if (vehicle_file.empty()) {
-      const std::string def = model::default_vehicle_file(exe);
-      if (std::filesystem::exists(def)) vehicle_file = def;
-    }
-    const model::VehicleParams vehicle = vehicle_file.empty()
-                                             ? model::default_vehicle_params()
-                                             : model::load_vehicle_params(vehicle_file);
-    const control::ControllerDesign design(profile, vehicle);
-
-    json out;
-    out["profile"] = profile.name;
-    out["description"] = profile.description;
-    out["source"] = profile.source;
-    out["period_s"] = profile.period_s;
-    out["feedforward"] = profile.feedforward;
-    out["attitude_reference"] =
-        profile.attitude_reference == control::AttitudeReferenceMode::kSmallAngle ? "small_angle"
-                                                                                  : "exact";
-    const estimation::EstimatorConfig& ec = design.estimator_config();
-    json est;
-    est["type"] = estimation::to_string(ec.kind);
-    json est_axes = json::array();
-    for (int i = 0; i < control::kAxisCount; ++i) {
-      json a;
-      a["axis"] = control::axis_name(i);
-      if (ec.kind == estimation::EstimatorKind::kLpf) {
-        a["velocity_cutoff_rad_s"] = ec.lpf_cutoff(i);
-      } else {
-        const estimation::KalmanAxis k = estimation::design_kalman_axis(
-            ec.kf_inertia(i), ec.kf_accel_noise(i), ec.kf_disturbance_noise(i),
-            ec.kf_measurement_std(i), ec.period_s);
-        a["input_inertia"] = ec.kf_inertia(i);
-        a["gain"] = row(k.gain.transpose());
-        Eigen::VectorXcd poles(3);
-        for (int j = 0; j < 3; ++j) poles(j) = k.error_poles_s[static_cast<std::size_t>(j)];
-        a["error_poles"] = complex_list(poles);
-        a["velocity_std"] = std::sqrt(k.covariance(1, 1));
-      }
-      est_axes.push_back(a);
-    }
-    est["axes"] = est_axes;
-    out["estimator"] = est;
-
-    json axes = json::array();
-    for (int i = 0; i < control::kAxisCount; ++i) {
-      const control::AxisTuning& t = profile.axes[static_cast<std::size_t>(i)];
-      const control::LaguerreMpcDesign& d = design.axis(i).design;
-      json a;
-      a["axis"] = control::axis_name(i);
-      a["loop"] = (i == model::kTheta || i == model::kPhi) ? "sigma" : "zeta";
-      a["nominal_inertia"] = t.nominal_inertia;
-      a["rigid_body_inertia"] = design.rigid_body_inertia()(i);
-      a["dob_bandwidth"] = t.dob_bandwidth;
-      a["laguerre"] = {{"pole", d.params.pole},
-                       {"terms", d.params.terms},
-                       {"horizon_s", d.params.horizon_s},
-                       {"alpha", d.params.alpha},
-                       {"beta", d.params.beta}};
-      a["omega"] = matrix(d.omega);
-      a["psi"] = matrix(d.psi);
-      a["k_mpc"] = row(d.k_mpc);
-      a["k_lqr"] = row(d.k_lqr);
-      a["riccati"] = matrix(d.riccati);
-      a["eigenvalues_nominal"] = complex_list(d.mpc_eigenvalues);
-      a["eigenvalues_lqr"] = complex_list(d.lqr_eigenvalues);
-      const Eigen::Matrix4d loop = control::axis_loop_matrix(
-          design.rigid_body_inertia()(i), t.nominal_inertia, t.dob_bandwidth, d.k_mpc);
-      a["eigenvalues_with_dob"] = complex_list(control::sorted_eigenvalues(loop));
-      axes.push_back(a);
-    }
-    out["axes"] = axes;
-    out["cascades"] = {
-        {"x_theta",
-         complex_list(control::sorted_eigenvalues(control::cascade_matrix(design, model::kX)))},
-        {"y_phi",
-         complex_list(control::sorted_eigenvalues(control::cascade_matrix(design, model::kY)))}};
-    std::printf("%s\n", out.dump(2).c_str());
+    const control::ControllerDesign design(profile, load_vehicle(vehicle_file, exe));
+    std::printf("%s\n", design_json(profile, design).dump(2).c_str());
     return kExitOk;
   });
 }
