@@ -113,6 +113,94 @@ int show_status(const ParticipantConfig& config, double timeout_s, bool json) {
   return kExitOk;
 }
 
+// The subcommands' flags as CLI11 fills them, and the handles that tell which were given.
+struct FaultFlags {
+  fault::InjectArgs inject_args;
+  std::string at_text;
+  CLI::App* inject = nullptr;
+  CLI::Option* at = nullptr;
+
+  fault::ClearArgs clear_args;
+  std::string clear_actuator;
+  CLI::App* clear = nullptr;
+  CLI::Option* clear_one = nullptr;
+
+  fault::PayloadArgs payload_args;
+  std::string attach_text;
+  CLI::Option* attach = nullptr;
+
+  bool json = false;
+  CLI::App* status = nullptr;
+};
+
+void add_inject_command(CLI::App& app, FaultFlags& f) {
+  f.inject = app.add_subcommand("inject", "inject a loss of efficiency into one actuator");
+  f.inject->add_option("--actuator", f.inject_args.actuator, "rotor1..rotor4, joint1, joint2")
+      ->required();
+  f.inject
+      ->add_option("--loss", f.inject_args.loss,
+                   "fraction of efficiency lost, 0..1 (0.3: 70 % of nominal)")
+      ->required();
+  f.inject
+      ->add_option("--drag-ratio-gain", f.inject_args.drag_ratio_gain,
+                   "factor on the rotor's drag ratio gamma (rotors only)")
+      ->capture_default_str();
+  f.at = f.inject->add_option("--at", f.at_text,
+                              "plant time in seconds at which it starts (default: at once)");
+  f.inject
+      ->add_option("--ramp", f.inject_args.ramp,
+                   "seconds of linear ramp to the full loss (0: abrupt)")
+      ->capture_default_str();
+  f.inject
+      ->add_option("--duration", f.inject_args.duration,
+                   "seconds the fault stays, then nominal again (0: until cleared)")
+      ->capture_default_str();
+}
+
+void add_clear_command(CLI::App& app, FaultFlags& f) {
+  f.clear = app.add_subcommand("clear", "clear the fault of one actuator or of all");
+  f.clear_one =
+      f.clear->add_option("--actuator", f.clear_actuator, "rotor1..rotor4, joint1, joint2");
+  auto* all = f.clear->add_flag("--all", f.clear_args.all, "clear every actuator fault");
+  f.clear_one->excludes(all);
+}
+
+void add_payload_command(CLI::App& app, FaultFlags& f) {
+  auto* payload = app.add_subcommand("payload", "attach or release the payload");
+  f.attach = payload->add_option("--attach", f.attach_text, "attach a payload of KG kg");
+  auto* release = payload->add_flag("--release", f.payload_args.release, "release the payload");
+  f.attach->excludes(release);
+}
+
+void add_status_command(CLI::App& app, FaultFlags& f) {
+  f.status = app.add_subcommand("status", "print the plant's current fault state");
+  f.status->add_flag("--json", f.json, "one compact JSON object");
+}
+
+int run_command(FaultFlags& f, const util::CommonOptions& options,
+                const std::string& timeout_text) {
+  util::install_shutdown_handlers();
+  // Everything is checked before any DDS entity exists: a bad value publishes nothing.
+  const double timeout_s = fault::parse_timeout(timeout_text);
+  const ParticipantConfig config =
+      make_participant_config(options.dds, options.domain, options.dds_interface, "amsys-fault");
+  if (*f.status) return show_status(config, timeout_s, f.json);
+  const std::uint32_t id = fault::random_command_id();
+  if (*f.inject) {
+    if (*f.at) f.inject_args.at = f.at_text;
+    const msg::FaultCommand c = fault::build_inject(f.inject_args, id);
+    return publish_and_confirm(config, TopicId::fault_command, c, timeout_s);
+  }
+  if (*f.clear) {
+    if (*f.clear_one) f.clear_args.actuator = f.clear_actuator;
+    const msg::FaultCommand c = fault::build_clear(f.clear_args, id);
+    return publish_and_confirm(config, TopicId::fault_command, c, timeout_s);
+  }
+  if (*f.attach) f.payload_args.attach_kg = f.attach_text;
+  const msg::PayloadEvent e = fault::build_payload(f.payload_args, id);
+  return publish_and_confirm(config, TopicId::payload_event, e, timeout_s);
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -130,69 +218,12 @@ int main(int argc, char** argv) {
                  "seconds to wait for a plant to match and again for its confirmation")
       ->capture_default_str();
 
-  fault::InjectArgs inject_args;
-  std::string at_text;
-  auto* inject = app.add_subcommand("inject", "inject a loss of efficiency into one actuator");
-  inject->add_option("--actuator", inject_args.actuator, "rotor1..rotor4, joint1, joint2")
-      ->required();
-  inject
-      ->add_option("--loss", inject_args.loss,
-                   "fraction of efficiency lost, 0..1 (0.3: 70 % of nominal)")
-      ->required();
-  inject
-      ->add_option("--drag-ratio-gain", inject_args.drag_ratio_gain,
-                   "factor on the rotor's drag ratio gamma (rotors only)")
-      ->capture_default_str();
-  auto* at_opt = inject->add_option("--at", at_text,
-                                    "plant time in seconds at which it starts (default: at once)");
-  inject
-      ->add_option("--ramp", inject_args.ramp,
-                   "seconds of linear ramp to the full loss (0: abrupt)")
-      ->capture_default_str();
-  inject
-      ->add_option("--duration", inject_args.duration,
-                   "seconds the fault stays, then nominal again (0: until cleared)")
-      ->capture_default_str();
+  FaultFlags flags;
+  add_inject_command(app, flags);
+  add_clear_command(app, flags);
+  add_payload_command(app, flags);
+  add_status_command(app, flags);
 
-  fault::ClearArgs clear_args;
-  std::string clear_actuator;
-  auto* clear = app.add_subcommand("clear", "clear the fault of one actuator or of all");
-  auto* clear_one =
-      clear->add_option("--actuator", clear_actuator, "rotor1..rotor4, joint1, joint2");
-  auto* clear_all = clear->add_flag("--all", clear_args.all, "clear every actuator fault");
-  clear_one->excludes(clear_all);
-
-  fault::PayloadArgs payload_args;
-  std::string attach_text;
-  auto* payload = app.add_subcommand("payload", "attach or release the payload");
-  auto* attach_opt = payload->add_option("--attach", attach_text, "attach a payload of KG kg");
-  auto* release_opt = payload->add_flag("--release", payload_args.release, "release the payload");
-  attach_opt->excludes(release_opt);
-
-  bool json = false;
-  auto* status = app.add_subcommand("status", "print the plant's current fault state");
-  status->add_flag("--json", json, "one compact JSON object");
-
-  return util::run_main(app, argc, argv, options, [&]() -> int {
-    util::install_shutdown_handlers();
-    // Everything is checked before any DDS entity exists: a bad value publishes nothing.
-    const double timeout_s = fault::parse_timeout(timeout_text);
-    const ParticipantConfig config =
-        make_participant_config(options.dds, options.domain, options.dds_interface, "amsys-fault");
-    if (*status) return show_status(config, timeout_s, json);
-    const std::uint32_t id = fault::random_command_id();
-    if (*inject) {
-      if (*at_opt) inject_args.at = at_text;
-      const msg::FaultCommand c = fault::build_inject(inject_args, id);
-      return publish_and_confirm(config, TopicId::fault_command, c, timeout_s);
-    }
-    if (*clear) {
-      if (*clear_one) clear_args.actuator = clear_actuator;
-      const msg::FaultCommand c = fault::build_clear(clear_args, id);
-      return publish_and_confirm(config, TopicId::fault_command, c, timeout_s);
-    }
-    if (*attach_opt) payload_args.attach_kg = attach_text;
-    const msg::PayloadEvent e = fault::build_payload(payload_args, id);
-    return publish_and_confirm(config, TopicId::payload_event, e, timeout_s);
-  });
+  return util::run_main(app, argc, argv, options,
+                        [&]() -> int { return run_command(flags, options, timeout_text); });
 }
