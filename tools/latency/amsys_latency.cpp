@@ -12,6 +12,7 @@
 #include <fstream>
 #include <mutex>
 #include <nlohmann/json.hpp>
+#include <optional>
 #include <thread>
 
 #include "amsys/transport/transport.hpp"
@@ -81,11 +82,15 @@ int run_pong(const util::CommonOptions& o, int cpu, bool realtime) {
   return kExitOk;
 }
 
-int run_ping(const util::CommonOptions& o, const PingOptions& p, const char* self) {
+void check_ping_options(const PingOptions& p) {
   if (p.count <= 0) throw UsageError("--count must be positive");
   if (p.rate < 0) throw UsageError("--rate must not be negative");
   parse_vendor(p.ping_dds);
   parse_vendor(p.pong_dds);
+}
+
+// Forks this executable as `pong` on its own vendor and core; returns the child's pid.
+pid_t start_pong(const util::CommonOptions& o, const PingOptions& p, const char* self) {
   const pid_t child = fork();
   if (child < 0) throw std::runtime_error("fork failed");
   if (child == 0) {
@@ -98,48 +103,61 @@ int run_ping(const util::CommonOptions& o, const PingOptions& p, const char* sel
     execv("/proc/self/exe", const_cast<char* const*>(args.data()));
     _exit(127);
   }
-  util::pin_to_cpu(p.ping_cpu);
-  if (p.realtime && !util::try_realtime_priority(80)) {
-    std::fprintf(stderr, "amsys-latency: SCHED_FIFO not permitted; running without it\n");
+  return child;
+}
+
+// Sends the stop message and waits up to 3 s for the pong process to exit, then terminates it.
+void stop_pong(Writer<msg::LatencyPing>& writer, pid_t child) {
+  msg::LatencyPing stop{};
+  stop.seq = kStopSeq;
+  for (int i = 0; i < 5; ++i) writer.write(stop);
+  int status = 0;
+  for (int i = 0; i < 300 && waitpid(child, &status, WNOHANG) == 0; ++i) {
+    std::this_thread::sleep_for(10ms);
   }
-  auto participant =
-      Participant::create(make_participant_config(p.ping_dds, o.domain, "", "amsys-latency-ping"));
-  auto writer = participant->writer<msg::LatencyPing>(TopicId::latency_ping);
-  std::mutex m;
-  std::condition_variable cv;
-  std::uint64_t answered = ~0ULL - 1;
-  std::int64_t answered_ns = 0;
-  auto reader = participant->reader<msg::LatencyPong>(
-      TopicId::latency_pong, {.on_data = [&](const msg::LatencyPong& pong) {
-        const std::int64_t now = util::monotonic_ns();
-        std::lock_guard lock(m);
-        answered = pong.seq;
-        answered_ns = now - pong.send_ns;
-        cv.notify_all();
-      }});
-  auto stop_child = [&] {
-    msg::LatencyPing stop{};
-    stop.seq = kStopSeq;
-    for (int i = 0; i < 5; ++i) writer->write(stop);
-    int status = 0;
-    for (int i = 0; i < 300 && waitpid(child, &status, WNOHANG) == 0; ++i) {
-      std::this_thread::sleep_for(10ms);
-    }
-    if (waitpid(child, &status, WNOHANG) == 0) {
-      kill(child, SIGTERM);
-      waitpid(child, &status, 0);
-    }
-  };
-  if (!writer->wait_for_match(10s) || !reader->wait_for_match(10s)) {
-    stop_child();
-    throw std::runtime_error("pong process did not match within 10 s");
+  if (waitpid(child, &status, WNOHANG) == 0) {
+    kill(child, SIGTERM);
+    waitpid(child, &status, 0);
   }
+}
+
+// The newest pong, handed from the reader's callback thread to the ping loop.
+class PongMailbox {
+ public:
+  void put(const msg::LatencyPong& pong) {
+    const std::int64_t now = util::monotonic_ns();
+    std::lock_guard lock(mutex_);
+    answered_ = pong.seq;
+    answered_ns_ = now - pong.send_ns;
+    changed_.notify_all();
+  }
+
+  // The round trip of ping `seq` in ns; nullopt when its pong does not come within `timeout`.
+  std::optional<std::int64_t> wait_for(std::uint64_t seq, std::chrono::nanoseconds timeout) {
+    std::unique_lock lock(mutex_);
+    if (!changed_.wait_for(lock, timeout, [&] { return answered_ == seq; })) return std::nullopt;
+    return answered_ns_;
+  }
+
+ private:
+  std::mutex mutex_;
+  std::condition_variable changed_;
+  std::uint64_t answered_ = ~0ULL - 1;
+  std::int64_t answered_ns_ = 0;
+};
+
+struct RoundTrips {
+  std::vector<double> rtt_us;  // sorted
+  long lost = 0;
+};
+
+RoundTrips measure_round_trips(Writer<msg::LatencyPing>& writer, PongMailbox& pongs,
+                               const PingOptions& p) {
   const auto period = p.rate > 0 ? std::chrono::duration_cast<std::chrono::nanoseconds>(
                                        std::chrono::duration<double>(1.0 / p.rate))
                                  : 0ns;
-  std::vector<double> rtt_us;
-  rtt_us.reserve(static_cast<std::size_t>(p.count));
-  long lost = 0;
+  RoundTrips out;
+  out.rtt_us.reserve(static_cast<std::size_t>(p.count));
   msg::LatencyPing ping{};
   for (int i = 0; i < 8; ++i) ping.payload.q[i] = 0.1 * i;
   auto next = std::chrono::steady_clock::now();
@@ -148,25 +166,26 @@ int run_ping(const util::CommonOptions& o, const PingOptions& p, const char* sel
     ping.seq = static_cast<std::uint64_t>(i);
     ping.payload.seq = ping.seq;
     ping.send_ns = util::monotonic_ns();
-    writer->write(ping);
-    std::unique_lock lock(m);
-    const bool ok = cv.wait_for(lock, 1s, [&] { return answered == ping.seq; });
+    writer.write(ping);
+    const std::optional<std::int64_t> rtt_ns = pongs.wait_for(ping.seq, 1s);
     if (i >= p.warmup) {
-      if (ok) {
-        rtt_us.push_back(static_cast<double>(answered_ns) / 1000.0);
+      if (rtt_ns) {
+        out.rtt_us.push_back(static_cast<double>(*rtt_ns) / 1000.0);
       } else {
-        ++lost;
+        ++out.lost;
       }
     }
-    lock.unlock();
     if (period.count() > 0) {
       next += period;
       std::this_thread::sleep_until(next);
     }
   }
-  stop_child();
-  std::sort(rtt_us.begin(), rtt_us.end());
-  const double pct[] = {50, 90, 99, 99.9};
+  std::sort(out.rtt_us.begin(), out.rtt_us.end());
+  return out;
+}
+
+void print_round_trips(const PingOptions& p, const RoundTrips& r) {
+  const std::vector<double>& rtt_us = r.rtt_us;
   std::printf("amsys-latency ping: %s -> %s, rate %s, cores %d/%d\n", p.ping_dds.c_str(),
               p.pong_dds.c_str(),
               p.rate > 0 ? (std::to_string(static_cast<long>(p.rate)) + " Hz").c_str() : "flat-out",
@@ -174,22 +193,48 @@ int run_ping(const util::CommonOptions& o, const PingOptions& p, const char* sel
   std::printf(
       "samples %zu  lost %ld  round trip [us]: min %.1f  p50 %.1f  p90 %.1f  p99 %.1f  "
       "p99.9 %.1f  max %.1f\n",
-      rtt_us.size(), lost, rtt_us.empty() ? NAN : rtt_us.front(), percentile(rtt_us, 50),
+      rtt_us.size(), r.lost, rtt_us.empty() ? NAN : rtt_us.front(), percentile(rtt_us, 50),
       percentile(rtt_us, 90), percentile(rtt_us, 99), percentile(rtt_us, 99.9),
       rtt_us.empty() ? NAN : rtt_us.back());
-  if (!p.json_file.empty()) {
-    nlohmann::json j{{"ping_dds", p.ping_dds},   {"pong_dds", p.pong_dds}, {"rate_hz", p.rate},
-                     {"samples", rtt_us.size()}, {"lost", lost},           {"warmup", p.warmup},
-                     {"ping_cpu", p.ping_cpu},   {"pong_cpu", p.pong_cpu}};
-    j["rtt_us"] = {{"min", rtt_us.empty() ? NAN : rtt_us.front()},
-                   {"max", rtt_us.empty() ? NAN : rtt_us.back()}};
-    for (double q : pct)
-      j["rtt_us"]["p" + std::to_string(q).substr(0, q < 99.5 ? 2 : 4)] = percentile(rtt_us, q);
-    std::ofstream out(p.json_file);
-    if (!out) throw std::runtime_error("cannot write " + p.json_file);
-    out << j.dump(2) << "\n";
+}
+
+void write_round_trips_json(const PingOptions& p, const RoundTrips& r) {
+  const std::vector<double>& rtt_us = r.rtt_us;
+  nlohmann::json j{{"ping_dds", p.ping_dds},   {"pong_dds", p.pong_dds}, {"rate_hz", p.rate},
+                   {"samples", rtt_us.size()}, {"lost", r.lost},         {"warmup", p.warmup},
+                   {"ping_cpu", p.ping_cpu},   {"pong_cpu", p.pong_cpu}};
+  j["rtt_us"] = {{"min", rtt_us.empty() ? NAN : rtt_us.front()},
+                 {"max", rtt_us.empty() ? NAN : rtt_us.back()}};
+  const double pct[] = {50, 90, 99, 99.9};
+  for (double q : pct)
+    j["rtt_us"]["p" + std::to_string(q).substr(0, q < 99.5 ? 2 : 4)] = percentile(rtt_us, q);
+  std::ofstream out(p.json_file);
+  if (!out) throw std::runtime_error("cannot write " + p.json_file);
+  out << j.dump(2) << "\n";
+}
+
+int run_ping(const util::CommonOptions& o, const PingOptions& p, const char* self) {
+  check_ping_options(p);
+  const pid_t child = start_pong(o, p, self);
+  util::pin_to_cpu(p.ping_cpu);
+  if (p.realtime && !util::try_realtime_priority(80)) {
+    std::fprintf(stderr, "amsys-latency: SCHED_FIFO not permitted; running without it\n");
   }
-  return rtt_us.empty() ? kExitFailure : kExitOk;
+  auto participant =
+      Participant::create(make_participant_config(p.ping_dds, o.domain, "", "amsys-latency-ping"));
+  auto writer = participant->writer<msg::LatencyPing>(TopicId::latency_ping);
+  PongMailbox pongs;
+  auto reader = participant->reader<msg::LatencyPong>(
+      TopicId::latency_pong, {.on_data = [&](const msg::LatencyPong& pong) { pongs.put(pong); }});
+  if (!writer->wait_for_match(10s) || !reader->wait_for_match(10s)) {
+    stop_pong(*writer, child);
+    throw std::runtime_error("pong process did not match within 10 s");
+  }
+  const RoundTrips r = measure_round_trips(*writer, pongs, p);
+  stop_pong(*writer, child);
+  print_round_trips(p, r);
+  if (!p.json_file.empty()) write_round_trips_json(p, r);
+  return r.rtt_us.empty() ? kExitFailure : kExitOk;
 }
 
 struct WakeupOptions {
