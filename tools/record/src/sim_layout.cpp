@@ -31,6 +31,38 @@ model::Vec8 q_of_zeta(const sim::Vec6& zeta) {
   return q;
 }
 
+// A part the step has becomes the one carried; a missing one keeps the step before's (counted).
+template <class T>
+void take_or_carry(bool has, const T& part, std::optional<T>& last, std::uint64_t& carried) {
+  if (has) {
+    last = part;
+  } else {
+    ++carried;
+  }
+}
+
+void fill_truth(const msg::Truth& tr, sim::StepRecord& r) {
+  r.t_s = util::plant_seconds(tr.stamp_ns);
+  r.q = vec<8>(tr.q);
+  r.qd = vec<8>(tr.qd);
+  r.ee_position = vec<3>(tr.ee_position);
+  for (int i = 0; i < 3; ++i) {
+    for (int j = 0; j < 3; ++j)
+      r.ee_rotation(i, j) = tr.ee_rotation[static_cast<std::size_t>(3 * i + j)];
+  }
+}
+
+void fill_fault_state(const msg::PlantFaultState& fs, sim::StepRecord& r) {
+  r.payload_kg = fs.payload_attached ? fs.payload_mass_kg : 0.0;
+  for (int j = 0; j < 4; ++j) {
+    r.actuator_efficiency[j] = fs.thrust_efficiency[static_cast<std::size_t>(j)];
+    r.drag_ratio_gain[j] = fs.drag_ratio_gain[static_cast<std::size_t>(j)];
+  }
+  r.actuator_efficiency[4] = fs.torque_efficiency[0];
+  r.actuator_efficiency[5] = fs.torque_efficiency[1];
+  r.plant_clip_count = fs.clip_count;
+}
+
 }  // namespace
 
 nlohmann::json SimLayoutCounts::to_json() const {
@@ -183,74 +215,61 @@ void SimLayoutWriter::emit_next() {
   const std::uint64_t k = *next_;
   Slot& s = slots_[k % slots_.size()];
   const bool present = s.used && s.seq == k;
-  auto done = [&] {
-    if (present) s.used = false;
-    ++*next_;
-  };
-  if (!present || !s.has_truth || (!s.has_measurement && !last_measurement_) ||
-      (!s.has_estimate && !last_estimate_) || (!s.has_command && !last_command_)) {
+  if (present && has_every_part(s)) {
+    write_step(k, s);
+  } else {
     ++counts_.skipped;
-    done();
-    return;
   }
-  const bool fresh_status = s.has_status;
-  if (s.has_measurement) {
-    last_measurement_ = s.measurement;
-  } else {
-    ++counts_.carried_measurement;
-  }
-  if (s.has_estimate) {
-    last_estimate_ = s.estimate;
-  } else {
-    ++counts_.carried_estimate;
-  }
-  if (s.has_command) {
-    last_command_ = s.command;
-  } else {
-    ++counts_.carried_command;
-  }
-  if (s.has_status) {
-    last_status_ = s.status;
-  } else {
-    ++counts_.carried_status;
-  }
+  if (present) s.used = false;
+  ++*next_;
+}
 
-  const msg::Truth& tr = s.truth;
+bool SimLayoutWriter::has_every_part(const Slot& s) const {
+  return s.has_truth && (s.has_measurement || last_measurement_) &&
+         (s.has_estimate || last_estimate_) && (s.has_command || last_command_);
+}
+
+void SimLayoutWriter::take_parts(const Slot& s) {
+  take_or_carry(s.has_measurement, s.measurement, last_measurement_, counts_.carried_measurement);
+  take_or_carry(s.has_estimate, s.estimate, last_estimate_, counts_.carried_estimate);
+  take_or_carry(s.has_command, s.command, last_command_, counts_.carried_command);
+  take_or_carry(s.has_status, s.status, last_status_, counts_.carried_status);
+}
+
+void SimLayoutWriter::write_step(std::uint64_t k, const Slot& s) {
+  take_parts(s);
   sim::StepRecord& r = record_;
   r.seq = k;
-  r.t_s = util::plant_seconds(tr.stamp_ns);
-  r.q = vec<8>(tr.q);
-  r.qd = vec<8>(tr.qd);
-  r.ee_position = vec<3>(tr.ee_position);
-  for (int i = 0; i < 3; ++i) {
-    for (int j = 0; j < 3; ++j)
-      r.ee_rotation(i, j) = tr.ee_rotation[static_cast<std::size_t>(3 * i + j)];
-  }
-
-  // The fault state in force at t_k: the newest with a stamp not after it (nominal before any).
-  while (fault_states_.size() >= 2 && fault_states_[1].stamp_ns <= tr.stamp_ns) {
-    fault_states_.pop_front();
-  }
-  msg::PlantFaultState fs{};
-  fs.thrust_efficiency = {1.0, 1.0, 1.0, 1.0};
-  fs.drag_ratio_gain = {1.0, 1.0, 1.0, 1.0};
-  fs.torque_efficiency = {1.0, 1.0};
-  if (!fault_states_.empty() && fault_states_.front().stamp_ns <= tr.stamp_ns) {
-    fs = fault_states_.front();
-  }
-  r.payload_kg = fs.payload_attached ? fs.payload_mass_kg : 0.0;
-  for (int j = 0; j < 4; ++j) {
-    r.actuator_efficiency[j] = fs.thrust_efficiency[static_cast<std::size_t>(j)];
-    r.drag_ratio_gain[j] = fs.drag_ratio_gain[static_cast<std::size_t>(j)];
-  }
-  r.actuator_efficiency[4] = fs.torque_efficiency[0];
-  r.actuator_efficiency[5] = fs.torque_efficiency[1];
-  r.plant_clip_count = fs.clip_count;
-
+  fill_truth(s.truth, r);
+  fill_fault_state(fault_state_at(s.truth.stamp_ns), r);
   r.q_measured = vec<8>(last_measurement_->q);
   r.q_hat = vec<8>(last_estimate_->q);
   r.qd_hat = vec<8>(last_estimate_->qd);
+  fill_reference(r);
+  r.u = vec<6>(last_command_->u);
+  fill_controller_status(s.has_status, r);
+  r.plant_clipped = plant_clipped(k, *last_command_);
 
+  files_->record(r);
+  if (metrics_ && !metrics_stopped_) metrics_stopped_ = !metrics_->add(r);
+  ++counts_.steps;
+}
+
+msg::PlantFaultState SimLayoutWriter::fault_state_at(std::int64_t stamp_ns) {
+  while (fault_states_.size() >= 2 && fault_states_[1].stamp_ns <= stamp_ns) {
+    fault_states_.pop_front();
+  }
+  if (!fault_states_.empty() && fault_states_.front().stamp_ns <= stamp_ns) {
+    return fault_states_.front();
+  }
+  msg::PlantFaultState nominal{};
+  nominal.thrust_efficiency = {1.0, 1.0, 1.0, 1.0};
+  nominal.drag_ratio_gain = {1.0, 1.0, 1.0, 1.0};
+  nominal.torque_efficiency = {1.0, 1.0};
+  return nominal;
+}
+
+void SimLayoutWriter::fill_reference(sim::StepRecord& r) const {
   if (plan_.trajectory().empty()) {
     r.reference.position.setConstant(kNan);
     r.reference.velocity.setConstant(kNan);
@@ -264,23 +283,10 @@ void SimLayoutWriter::emit_next() {
   r.ee_ref_rotation = ee_ref.rotation;
   r.ee_position_error_m = (r.ee_position - ee_ref.position).norm();
   r.ee_orientation_error_rad = planning::rotation_angle_between(r.ee_rotation, ee_ref.rotation);
+}
 
-  const msg::ActuatorCommand& cmd = *last_command_;
-  r.u = vec<6>(cmd.u);
-  if (last_status_) {
-    const msg::ControllerStatus& st = *last_status_;
-    r.u_unclipped = vec<6>(st.u_unclipped);
-    r.tau_des = vec<8>(st.tau_des);
-    r.theta_ref = st.attitude_ref[0];
-    r.phi_ref = st.attitude_ref[1];
-    r.tau_dis_hat = vec<8>(st.tau_dis);
-    r.qdd_des = vec<8>(st.qdd_des);
-    r.active_constraints = static_cast<int>(st.active_constraints);
-    r.qp_iterations = static_cast<int>(st.qp_iterations);
-    r.guard_clipped = fresh_status && st.guard_clips > last_guard_clips_;
-    r.guard_clip_count = st.guard_clips;
-    last_guard_clips_ = st.guard_clips;
-  } else {
+void SimLayoutWriter::fill_controller_status(bool fresh_status, sim::StepRecord& r) {
+  if (!last_status_) {
     r.theta_ref = r.phi_ref = kNan;
     r.u_unclipped.setConstant(kNan);
     r.tau_des.setConstant(kNan);
@@ -290,19 +296,29 @@ void SimLayoutWriter::emit_next() {
     r.qp_iterations = 0;
     r.guard_clipped = false;
     r.guard_clip_count = 0;
+    return;
   }
+  const msg::ControllerStatus& st = *last_status_;
+  r.u_unclipped = vec<6>(st.u_unclipped);
+  r.tau_des = vec<8>(st.tau_des);
+  r.theta_ref = st.attitude_ref[0];
+  r.phi_ref = st.attitude_ref[1];
+  r.tau_dis_hat = vec<8>(st.tau_dis);
+  r.qdd_des = vec<8>(st.qdd_des);
+  r.active_constraints = static_cast<int>(st.active_constraints);
+  r.qp_iterations = static_cast<int>(st.qp_iterations);
+  r.guard_clipped = fresh_status && st.guard_clips > last_guard_clips_;
+  r.guard_clip_count = st.guard_clips;
+  last_guard_clips_ = st.guard_clips;
+}
 
+bool SimLayoutWriter::plant_clipped(std::uint64_t k, const msg::ActuatorCommand& cmd) const {
   // The plant's next truth carries command k after its clipping to the physical limits.
   const Slot& n = slots_[(k + 1) % slots_.size()];
-  r.plant_clipped = false;
-  if (n.used && n.seq == k + 1 && n.has_truth) {
-    for (std::size_t i = 0; i < 6; ++i) r.plant_clipped |= n.truth.u_applied[i] != cmd.u[i];
-  }
-
-  files_->record(r);
-  if (metrics_ && !metrics_stopped_) metrics_stopped_ = !metrics_->add(r);
-  ++counts_.steps;
-  done();
+  if (!(n.used && n.seq == k + 1 && n.has_truth)) return false;
+  bool clipped = false;
+  for (std::size_t i = 0; i < 6; ++i) clipped |= n.truth.u_applied[i] != cmd.u[i];
+  return clipped;
 }
 
 void SimLayoutWriter::finish(nlohmann::json run, double wall_time_s) {

@@ -113,7 +113,20 @@ class SimLayoutWriter {
   Slot* slot_for(std::uint64_t seq);  // nullptr: too late
   bool ready(std::uint64_t seq) const;
   void drain(bool all);
+  // Writes step *next_ (or counts it skipped) and moves on to the next.
   void emit_next();
+  // Truth, and each other part either of its own or carried from the step before.
+  bool has_every_part(const Slot& s) const;
+  void take_parts(const Slot& s);
+  void write_step(std::uint64_t seq, const Slot& s);
+  // The newest fault state with a stamp not after `stamp_ns`; nominal before any.
+  msg::PlantFaultState fault_state_at(std::int64_t stamp_ns);
+  // The reference at r.t_s from the plan in use, and the end-effector errors against it.
+  void fill_reference(sim::StepRecord& r) const;
+  // From the newest controller status; NaN where none has come yet.
+  void fill_controller_status(bool fresh_status, sim::StepRecord& r);
+  // Whether the plant clipped command `seq` (known from the truth of step seq + 1).
+  bool plant_clipped(std::uint64_t seq, const msg::ActuatorCommand& cmd) const;
   void note_seq(std::uint64_t seq);
 
   SimLayoutOptions options_;
