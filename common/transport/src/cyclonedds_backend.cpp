@@ -2,12 +2,10 @@
 // amsys.h; the message mapping for this vendor is the AMSYS_MESSAGES expansion below.
 #include <dds/dds.h>
 
-#include <atomic>
 #include <mutex>
-#include <new>
-#include <set>
 
 #include "amsys/transport/transport.hpp"
+#include "backend_common.hpp"
 #include "copy_fields.hpp"
 #include "cyclonedds/amsys.h"
 #include "net.hpp"
@@ -18,42 +16,23 @@ namespace {
 using ::amsys::transport::detail::copy;  // the field-level overloads
 
 // ---- message mapping --------------------------------------------------------------------------
-#define AMSYS_TO_C(type, name, unit) copy(d.name, s.name);
-#define AMSYS_FROM_C(type, name, unit) copy(d.name, s.name);
-#define AMSYS_C_MAPPING(Type, FIELDS)                                  \
-  [[maybe_unused]] void copy(amsys_dds_##Type& d, const msg::Type& s); \
-  [[maybe_unused]] void copy(msg::Type& d, const amsys_dds_##Type& s); \
-  void copy(amsys_dds_##Type& d, const msg::Type& s) {                 \
-    FIELDS(AMSYS_TO_C)                                                 \
-  }                                                                    \
-  void copy(msg::Type& d, const amsys_dds_##Type& s) {                 \
-    FIELDS(AMSYS_FROM_C)                                               \
-  }
+// The generated C structs have the project's field names, one way or the other.
+#define AMSYS_C_FIELD(type, name, unit) copy(d.name, s.name);
+#define AMSYS_C_MAPPING(Type, FIELDS) \
+  AMSYS_VENDOR_COPY(amsys_dds_##Type, Type, FIELDS, AMSYS_C_FIELD, AMSYS_C_FIELD)
 AMSYS_MESSAGES(AMSYS_C_MAPPING)
 #undef AMSYS_C_MAPPING
-#undef AMSYS_FROM_C
-#undef AMSYS_TO_C
+#undef AMSYS_C_FIELD
 
 struct CycloneType {
+  MessageOps ops;
   const dds_topic_descriptor_t* descriptor;
   std::size_t vendor_size;
-  void (*to_vendor)(const void* project, void* vendor);
-  void (*from_vendor)(const void* vendor, void* project);
-  std::size_t project_size;
-  void (*construct_project)(void* storage);
 };
 
-#define AMSYS_C_TYPE(Type, FIELDS)                                                           \
-  CycloneType{&amsys_dds_##Type##_desc,                                                      \
-              sizeof(amsys_dds_##Type),                                                      \
-              [](const void* p, void* v) {                                                   \
-                copy(*static_cast<amsys_dds_##Type*>(v), *static_cast<const msg::Type*>(p)); \
-              },                                                                             \
-              [](const void* v, void* p) {                                                   \
-                copy(*static_cast<msg::Type*>(p), *static_cast<const amsys_dds_##Type*>(v)); \
-              },                                                                             \
-              sizeof(msg::Type),                                                             \
-              [](void* p) { new (p) msg::Type{}; }},
+#define AMSYS_C_TYPE(Type, FIELDS)                                                              \
+  CycloneType{message_ops<amsys_dds_##Type, msg::Type, copy, copy>(), &amsys_dds_##Type##_desc, \
+              sizeof(amsys_dds_##Type)},
 const CycloneType kTypes[] = {AMSYS_MESSAGES(AMSYS_C_TYPE)};
 #undef AMSYS_C_TYPE
 
@@ -200,87 +179,76 @@ class CycloneParticipant {
   dds_entity_t subscriptions_ = 0;
 };
 
-class CycloneWriter final : public WriterImpl {
- public:
-  CycloneWriter(std::shared_ptr<CycloneParticipant> participant, const TopicSpec& spec,
-                const Qos& qos, WriterEvents events)
-      : participant_(std::move(participant)),
-        type_(type_of(spec.kind)),
-        events_(std::move(events)),
-        vendor_sample_(type_.vendor_size) {
-    const dds_entity_t topic = participant_->topic(spec);
-    QosHandle q;
-    apply_qos(q.q, qos);
-    dds_listener_t* listener = dds_create_listener(this);
-    dds_lset_publication_matched(listener, &CycloneWriter::on_matched);
-    dds_lset_offered_deadline_missed(listener, &CycloneWriter::on_deadline);
-    writer_ = dds_create_writer(participant_->handle(), topic, q.q, listener);
-    dds_delete_listener(listener);
-    checked(writer_, "dds_create_writer(" + std::string(spec.name) + ")");
-  }
-  ~CycloneWriter() override { dds_delete(writer_); }
+// A writer or reader (create: dds_create_writer or dds_create_reader, which take the same
+// arguments) of the topic with its QoS and a listener: `set_callbacks` installs the callbacks,
+// each called with `arg`.
+template <class SetCallbacks>
+dds_entity_t create_endpoint(dds_entity_t (*create)(dds_entity_t, dds_entity_t, const dds_qos_t*,
+                                                    const dds_listener_t*),
+                             const char* what, CycloneParticipant& participant,
+                             const TopicSpec& spec, const Qos& qos, void* arg,
+                             SetCallbacks set_callbacks) {
+  const dds_entity_t topic = participant.topic(spec);
+  QosHandle q;
+  apply_qos(q.q, qos);
+  dds_listener_t* callbacks = dds_create_listener(arg);
+  set_callbacks(callbacks);
+  const dds_entity_t entity = create(participant.handle(), topic, q.q, callbacks);
+  dds_delete_listener(callbacks);
+  return checked(entity, std::string(what) + "(" + std::string(spec.name) + ")");
+}
 
-  void write(const void* sample) override {
-    std::lock_guard lock(mutex_);
-    type_.to_vendor(sample, vendor_sample_.data());
-    check(dds_write(writer_, vendor_sample_.data()), "dds_write");
+class CycloneWriter {
+ public:
+  CycloneWriter(CycloneParticipant& participant, const TopicSpec& spec, const Qos& qos,
+                WriterListener& listener)
+      : vendor_sample_(type_of(spec.kind).vendor_size) {
+    writer_ = create_endpoint(&dds_create_writer, "dds_create_writer", participant, spec, qos,
+                              &listener, [](dds_listener_t* callbacks) {
+                                dds_lset_publication_matched(callbacks, &on_matched);
+                                dds_lset_offered_deadline_missed(callbacks, &on_deadline);
+                              });
   }
-  int matched() const override { return matched_.load(); }
-  bool wait_for_acks(std::chrono::nanoseconds timeout) override {
+  ~CycloneWriter() { dds_delete(writer_); }
+  CycloneWriter(const CycloneWriter&) = delete;
+  CycloneWriter& operator=(const CycloneWriter&) = delete;
+
+  void* sample() { return vendor_sample_.data(); }
+  void write() { check(dds_write(writer_, vendor_sample_.data()), "dds_write"); }
+  bool wait_for_acks(std::chrono::nanoseconds timeout) {
     return dds_wait_for_acks(writer_, timeout.count()) == DDS_RETCODE_OK;
   }
 
  private:
   static void on_matched(dds_entity_t, const dds_publication_matched_status_t status, void* arg) {
-    auto* self = static_cast<CycloneWriter*>(arg);
-    self->matched_.store(static_cast<int>(status.current_count));
-    if (self->events_.on_matched) self->events_.on_matched(static_cast<int>(status.current_count));
+    static_cast<WriterListener*>(arg)->matched(static_cast<int>(status.current_count));
   }
   static void on_deadline(dds_entity_t, const dds_offered_deadline_missed_status_t status,
                           void* arg) {
-    auto* self = static_cast<CycloneWriter*>(arg);
-    if (self->events_.on_deadline_missed) self->events_.on_deadline_missed(status.total_count);
+    static_cast<WriterListener*>(arg)->deadline_missed(status.total_count);
   }
 
-  std::shared_ptr<CycloneParticipant> participant_;
-  const CycloneType& type_;
-  WriterEvents events_;
   std::vector<std::byte> vendor_sample_;  // one sample, allocated at creation
-  std::mutex mutex_;
-  std::atomic<int> matched_{0};
   dds_entity_t writer_ = 0;
 };
 
-class CycloneReader final : public ReaderImpl {
+class CycloneReader {
  public:
-  CycloneReader(std::shared_ptr<CycloneParticipant> participant, const TopicSpec& spec,
-                const Qos& qos, SampleCallback on_data, ReaderEvents events)
-      : participant_(std::move(participant)),
-        type_(type_of(spec.kind)),
-        on_data_(std::move(on_data)),
-        events_(std::move(events)),
-        vendor_sample_(type_.vendor_size),
-        project_sample_(type_.project_size) {
-    type_.construct_project(project_sample_.data());
-    const dds_entity_t topic = participant_->topic(spec);
-    QosHandle q;
-    apply_qos(q.q, qos);
-    dds_listener_t* listener = dds_create_listener(this);
-    dds_lset_data_available(listener, &CycloneReader::on_data_available);
-    dds_lset_subscription_matched(listener, &CycloneReader::on_matched);
-    dds_lset_requested_deadline_missed(listener, &CycloneReader::on_deadline);
-    dds_lset_liveliness_changed(listener, &CycloneReader::on_liveliness);
-    reader_ = dds_create_reader(participant_->handle(), topic, q.q, listener);
-    dds_delete_listener(listener);
-    checked(reader_, "dds_create_reader(" + std::string(spec.name) + ")");
+  CycloneReader(CycloneParticipant& participant, const TopicSpec& spec, const Qos& qos,
+                ReaderListener& listener)
+      : listener_(listener), vendor_sample_(type_of(spec.kind).vendor_size) {
+    reader_ = create_endpoint(&dds_create_reader, "dds_create_reader", participant, spec, qos, this,
+                              [](dds_listener_t* callbacks) {
+                                dds_lset_data_available(callbacks, &on_data_available);
+                                dds_lset_subscription_matched(callbacks, &on_matched);
+                                dds_lset_requested_deadline_missed(callbacks, &on_deadline);
+                                dds_lset_liveliness_changed(callbacks, &on_liveliness);
+                              });
   }
-  ~CycloneReader() override {
-    // Listener callbacks may be running; deleting the reader waits for them to finish.
-    dds_delete(reader_);
-  }
-
-  int matched() const override { return matched_.load(); }
-  int alive_writers() const override { return alive_.load(); }
+  // Listener callbacks may be running; deleting the reader waits for them to finish.
+  ~CycloneReader() { dds_delete(reader_); }
+  CycloneReader(const CycloneReader&) = delete;
+  CycloneReader& operator=(const CycloneReader&) = delete;
 
  private:
   static void on_data_available(dds_entity_t reader, void* arg) {
@@ -288,60 +256,29 @@ class CycloneReader final : public ReaderImpl {
     void* samples[1] = {self->vendor_sample_.data()};
     dds_sample_info_t info;
     while (dds_take(reader, samples, &info, 1, 1) > 0) {
-      if (!info.valid_data || !self->on_data_) continue;
-      self->type_.from_vendor(self->vendor_sample_.data(), self->project_sample_.data());
-      self->on_data_(self->project_sample_.data(), SampleInfo{info.source_timestamp});
+      if (info.valid_data) {
+        self->listener_.sample(self->vendor_sample_.data(), SampleInfo{info.source_timestamp});
+      }
     }
   }
   static void on_matched(dds_entity_t, const dds_subscription_matched_status_t status, void* arg) {
-    auto* self = static_cast<CycloneReader*>(arg);
-    self->matched_.store(static_cast<int>(status.current_count));
-    if (self->events_.on_matched) self->events_.on_matched(static_cast<int>(status.current_count));
+    static_cast<CycloneReader*>(arg)->listener_.matched(static_cast<int>(status.current_count));
   }
   static void on_deadline(dds_entity_t, const dds_requested_deadline_missed_status_t status,
                           void* arg) {
-    auto* self = static_cast<CycloneReader*>(arg);
-    if (self->events_.on_deadline_missed) self->events_.on_deadline_missed(status.total_count);
+    static_cast<CycloneReader*>(arg)->listener_.deadline_missed(status.total_count);
   }
   static void on_liveliness(dds_entity_t, const dds_liveliness_changed_status_t status, void* arg) {
-    auto* self = static_cast<CycloneReader*>(arg);
-    self->alive_.store(static_cast<int>(status.alive_count));
-    if (self->events_.on_liveliness_changed) {
-      self->events_.on_liveliness_changed(static_cast<int>(status.alive_count),
-                                          static_cast<int>(status.not_alive_count));
-    }
+    static_cast<CycloneReader*>(arg)->listener_.liveliness_changed(
+        static_cast<int>(status.alive_count), static_cast<int>(status.not_alive_count));
   }
 
-  std::shared_ptr<CycloneParticipant> participant_;
-  const CycloneType& type_;
-  SampleCallback on_data_;
-  ReaderEvents events_;
-  std::vector<std::byte> vendor_sample_;   // allocated once; dds_take fills it in place
-  std::vector<std::byte> project_sample_;  // holds a trivially copyable msg:: struct
-  std::atomic<int> matched_{0};
-  std::atomic<int> alive_{0};
+  ReaderListener& listener_;
+  std::vector<std::byte> vendor_sample_;  // allocated once; dds_take fills it in place
   dds_entity_t reader_ = 0;
 };
 
-class CycloneBackend final : public Backend {
- public:
-  explicit CycloneBackend(const ParticipantConfig& config)
-      : participant_(std::make_shared<CycloneParticipant>(config)) {}
-
-  std::unique_ptr<WriterImpl> create_writer(const TopicSpec& topic, const Qos& qos,
-                                            WriterEvents events) override {
-    return std::make_unique<CycloneWriter>(participant_, topic, qos, std::move(events));
-  }
-  std::unique_ptr<ReaderImpl> create_reader(const TopicSpec& topic, const Qos& qos,
-                                            SampleCallback on_data, ReaderEvents events) override {
-    return std::make_unique<CycloneReader>(participant_, topic, qos, std::move(on_data),
-                                           std::move(events));
-  }
-  std::vector<DiscoveredEndpoint> discovered() override { return participant_->discovered(); }
-
- private:
-  std::shared_ptr<CycloneParticipant> participant_;
-};
+using CycloneDds = VendorOf<CycloneParticipant, CycloneWriter, CycloneReader, kTypes>;
 
 }  // namespace
 
@@ -350,7 +287,7 @@ std::string cyclonedds_type_name(msg::MessageKind kind) {
 }
 
 std::unique_ptr<Backend> make_cyclonedds_backend(const ParticipantConfig& config) {
-  return std::make_unique<CycloneBackend>(config);
+  return std::make_unique<BackendOf<CycloneDds>>(config);
 }
 
 }  // namespace amsys::transport::detail

@@ -17,11 +17,12 @@
 #include <fastdds/dds/topic/Topic.hpp>
 #include <fastdds/dds/topic/TypeSupport.hpp>
 
-#include <atomic>
 #include <map>
 #include <mutex>
+#include <sstream>
 
 #include "amsys/transport/transport.hpp"
+#include "backend_common.hpp"
 #include "copy_fields.hpp"
 #include "fastdds/amsysPubSubTypes.h"
 #include "net.hpp"
@@ -39,37 +40,21 @@ using ::amsys::transport::detail::copy;  // the field-level overloads
 // ---- message mapping --------------------------------------------------------------------------
 #define AMSYS_TO_F(type, name, unit) copy(d.name(), s.name);
 #define AMSYS_FROM_F(type, name, unit) copy(d.name, s.name());
-#define AMSYS_F_MAPPING(Type, FIELDS)                                    \
-  [[maybe_unused]] void copy(::amsys::dds::Type& d, const msg::Type& s); \
-  [[maybe_unused]] void copy(msg::Type& d, const ::amsys::dds::Type& s); \
-  void copy(::amsys::dds::Type& d, const msg::Type& s) {                 \
-    FIELDS(AMSYS_TO_F)                                                   \
-  }                                                                      \
-  void copy(msg::Type& d, const ::amsys::dds::Type& s) {                 \
-    FIELDS(AMSYS_FROM_F)                                                 \
-  }
+#define AMSYS_F_MAPPING(Type, FIELDS) \
+  AMSYS_VENDOR_COPY(::amsys::dds::Type, Type, FIELDS, AMSYS_TO_F, AMSYS_FROM_F)
 AMSYS_MESSAGES(AMSYS_F_MAPPING)
 #undef AMSYS_F_MAPPING
 #undef AMSYS_FROM_F
 #undef AMSYS_TO_F
 
 struct FastType {
+  MessageOps ops;
   fdds::TopicDataType* (*make_type)();
-  void (*to_vendor)(const void* project, void* vendor);
-  void (*from_vendor)(const void* vendor, void* project);
-  void (*construct_project)(void* storage);
-  std::size_t project_size;
 };
 
-#define AMSYS_F_TYPE(Type, FIELDS)                                                          \
-  FastType{[]() -> fdds::TopicDataType* { return new ::amsys::dds::Type##PubSubType(); },   \
-           [](const void* p, void* v) {                                                     \
-             copy(*static_cast<::amsys::dds::Type*>(v), *static_cast<const msg::Type*>(p)); \
-           },                                                                               \
-           [](const void* v, void* p) {                                                     \
-             copy(*static_cast<msg::Type*>(p), *static_cast<const ::amsys::dds::Type*>(v)); \
-           },                                                                               \
-           [](void* p) { new (p) msg::Type{}; }, sizeof(msg::Type)},
+#define AMSYS_F_TYPE(Type, FIELDS)                                   \
+  FastType{message_ops<::amsys::dds::Type, msg::Type, copy, copy>(), \
+           []() -> fdds::TopicDataType* { return new ::amsys::dds::Type##PubSubType(); }},
 const FastType kTypes[] = {AMSYS_MESSAGES(AMSYS_F_TYPE)};
 #undef AMSYS_F_TYPE
 
@@ -245,17 +230,36 @@ class FastParticipant final : public fdds::DomainParticipantListener {
   std::map<std::string, DiscoveredEndpoint> endpoints_;
 };
 
-// ---- writer -----------------------------------------------------------------------------------
-class FastWriter final : public WriterImpl, public fdds::DataWriterListener {
+// What a writer and a reader both hold: the participant, the topic and one sample of its vendor
+// type, allocated at creation (the writer converts into it, the reader takes into it).
+class FastEndpoint {
  public:
-  FastWriter(std::shared_ptr<FastParticipant> participant, const TopicSpec& spec, const Qos& qos,
-             WriterEvents events)
-      : participant_(std::move(participant)),
-        type_(type_of(spec.kind)),
-        events_(std::move(events)) {
-    fdds::Topic* topic = participant_->topic(spec);
-    type_support_ = participant_->type_support(spec);
-    vendor_sample_ = type_support_.create_data();
+  FastEndpoint(FastParticipant& participant, const TopicSpec& spec)
+      : participant_(participant),
+        topic_(participant.topic(spec)),  // registers the type the sample is of
+        type_support_(participant.type_support(spec)),
+        sample_(type_support_.create_data()) {}
+  ~FastEndpoint() { type_support_.delete_data(sample_); }
+  FastEndpoint(const FastEndpoint&) = delete;
+  FastEndpoint& operator=(const FastEndpoint&) = delete;
+
+  FastParticipant& participant() const { return participant_; }
+  fdds::Topic* topic() const { return topic_; }
+  void* sample() const { return sample_; }
+
+ private:
+  FastParticipant& participant_;
+  fdds::Topic* topic_;
+  fdds::TypeSupport type_support_;
+  void* sample_;
+};
+
+// ---- writer -----------------------------------------------------------------------------------
+class FastWriter final : public fdds::DataWriterListener {
+ public:
+  FastWriter(FastParticipant& participant, const TopicSpec& spec, const Qos& qos,
+             WriterListener& listener)
+      : endpoint_(participant, spec), listener_(listener) {
     fdds::DataWriterQos q = fdds::DATAWRITER_QOS_DEFAULT;
     apply_qos(q, qos);
     if (qos.liveliness_lease.count() > 0) {
@@ -264,47 +268,37 @@ class FastWriter final : public WriterImpl, public fdds::DataWriterListener {
     q.reliable_writer_qos().times.heartbeatPeriod = qos.heartbeat_period.count() > 0
                                                         ? duration_of(qos.heartbeat_period)
                                                         : Duration_t(0, 50000000);
-    writer_ = participant_->publisher()->create_datawriter(topic, q, this, fdds::StatusMask::all());
+    writer_ = endpoint_.participant().publisher()->create_datawriter(endpoint_.topic(), q, this,
+                                                                     fdds::StatusMask::all());
     if (writer_ == nullptr) {
-      type_support_.delete_data(vendor_sample_);
       throw TransportError("fastdds: create_datawriter(" + std::string(spec.name) + ") failed");
     }
   }
   ~FastWriter() override {
     writer_->set_listener(nullptr);
-    participant_->publisher()->delete_datawriter(writer_);
-    type_support_.delete_data(vendor_sample_);
+    endpoint_.participant().publisher()->delete_datawriter(writer_);
   }
 
-  void write(const void* sample) override {
-    std::lock_guard lock(mutex_);
-    type_.to_vendor(sample, vendor_sample_);
-    if (!writer_->write(vendor_sample_)) throw TransportError("fastdds: write failed");
+  void* sample() { return endpoint_.sample(); }
+  void write() {
+    if (!writer_->write(endpoint_.sample())) throw TransportError("fastdds: write failed");
   }
-  int matched() const override { return matched_.load(); }
-  bool wait_for_acks(std::chrono::nanoseconds timeout) override {
+  bool wait_for_acks(std::chrono::nanoseconds timeout) {
     return writer_->wait_for_acknowledgments(duration_of(timeout)) == ReturnCode::RETCODE_OK;
   }
 
   void on_publication_matched(fdds::DataWriter*, const fdds::PublicationMatchedStatus& s) override {
-    matched_.store(s.current_count);
-    if (events_.on_matched) events_.on_matched(s.current_count);
+    listener_.matched(s.current_count);
   }
   void on_offered_deadline_missed(fdds::DataWriter*,
                                   const fdds::OfferedDeadlineMissedStatus& s) override {
-    if (events_.on_deadline_missed)
-      events_.on_deadline_missed(static_cast<std::uint64_t>(s.total_count));
+    listener_.deadline_missed(static_cast<std::uint64_t>(s.total_count));
   }
 
  private:
-  std::shared_ptr<FastParticipant> participant_;
-  const FastType& type_;
-  WriterEvents events_;
-  fdds::TypeSupport type_support_;
-  void* vendor_sample_ = nullptr;  // one sample, allocated at creation
+  FastEndpoint endpoint_;
+  WriterListener& listener_;
   fdds::DataWriter* writer_ = nullptr;
-  std::mutex mutex_;
-  std::atomic<int> matched_{0};
 };
 
 // ---- reader -----------------------------------------------------------------------------------
@@ -321,93 +315,51 @@ Qos reader_qos(Qos qos) {
   return qos;
 }
 
-class FastReader final : public ReaderImpl, public fdds::DataReaderListener {
+class FastReader final : public fdds::DataReaderListener {
  public:
-  FastReader(std::shared_ptr<FastParticipant> participant, const TopicSpec& spec, const Qos& qos,
-             SampleCallback on_data, ReaderEvents events)
-      : participant_(std::move(participant)),
-        type_(type_of(spec.kind)),
-        on_data_(std::move(on_data)),
-        events_(std::move(events)),
-        project_sample_(type_.project_size) {
-    type_.construct_project(project_sample_.data());
-    fdds::Topic* topic = participant_->topic(spec);
-    type_support_ = participant_->type_support(spec);
-    vendor_sample_ = type_support_.create_data();
+  FastReader(FastParticipant& participant, const TopicSpec& spec, const Qos& qos,
+             ReaderListener& listener)
+      : endpoint_(participant, spec), listener_(listener) {
     fdds::DataReaderQos q = fdds::DATAREADER_QOS_DEFAULT;
     apply_qos(q, reader_qos(qos));
-    reader_ =
-        participant_->subscriber()->create_datareader(topic, q, this, fdds::StatusMask::all());
+    reader_ = endpoint_.participant().subscriber()->create_datareader(endpoint_.topic(), q, this,
+                                                                      fdds::StatusMask::all());
     if (reader_ == nullptr) {
-      type_support_.delete_data(vendor_sample_);
       throw TransportError("fastdds: create_datareader(" + std::string(spec.name) + ") failed");
     }
   }
   ~FastReader() override {
     reader_->set_listener(nullptr);
-    participant_->subscriber()->delete_datareader(reader_);
-    type_support_.delete_data(vendor_sample_);
+    endpoint_.participant().subscriber()->delete_datareader(reader_);
   }
-
-  int matched() const override { return matched_.load(); }
-  int alive_writers() const override { return alive_.load(); }
 
   void on_data_available(fdds::DataReader* reader) override {
     fdds::SampleInfo info;
-    while (reader->take_next_sample(vendor_sample_, &info) == ReturnCode::RETCODE_OK) {
-      if (!info.valid_data || !on_data_) continue;
-      type_.from_vendor(vendor_sample_, project_sample_.data());
-      on_data_(project_sample_.data(), SampleInfo{info.source_timestamp.to_ns()});
+    while (reader->take_next_sample(endpoint_.sample(), &info) == ReturnCode::RETCODE_OK) {
+      if (info.valid_data) {
+        listener_.sample(endpoint_.sample(), SampleInfo{info.source_timestamp.to_ns()});
+      }
     }
   }
   void on_subscription_matched(fdds::DataReader*,
                                const fdds::SubscriptionMatchedStatus& s) override {
-    matched_.store(s.current_count);
-    if (events_.on_matched) events_.on_matched(s.current_count);
+    listener_.matched(s.current_count);
   }
   void on_requested_deadline_missed(fdds::DataReader*,
                                     const fdds::RequestedDeadlineMissedStatus& s) override {
-    if (events_.on_deadline_missed)
-      events_.on_deadline_missed(static_cast<std::uint64_t>(s.total_count));
+    listener_.deadline_missed(static_cast<std::uint64_t>(s.total_count));
   }
   void on_liveliness_changed(fdds::DataReader*, const fdds::LivelinessChangedStatus& s) override {
-    alive_.store(s.alive_count);
-    if (events_.on_liveliness_changed)
-      events_.on_liveliness_changed(s.alive_count, s.not_alive_count);
+    listener_.liveliness_changed(s.alive_count, s.not_alive_count);
   }
 
  private:
-  std::shared_ptr<FastParticipant> participant_;
-  const FastType& type_;
-  SampleCallback on_data_;
-  ReaderEvents events_;
-  fdds::TypeSupport type_support_;
-  void* vendor_sample_ = nullptr;
-  std::vector<std::byte> project_sample_;
+  FastEndpoint endpoint_;
+  ReaderListener& listener_;
   fdds::DataReader* reader_ = nullptr;
-  std::atomic<int> matched_{0};
-  std::atomic<int> alive_{0};
 };
 
-class FastBackend final : public Backend {
- public:
-  explicit FastBackend(const ParticipantConfig& config)
-      : participant_(std::make_shared<FastParticipant>(config)) {}
-
-  std::unique_ptr<WriterImpl> create_writer(const TopicSpec& topic, const Qos& qos,
-                                            WriterEvents events) override {
-    return std::make_unique<FastWriter>(participant_, topic, qos, std::move(events));
-  }
-  std::unique_ptr<ReaderImpl> create_reader(const TopicSpec& topic, const Qos& qos,
-                                            SampleCallback on_data, ReaderEvents events) override {
-    return std::make_unique<FastReader>(participant_, topic, qos, std::move(on_data),
-                                        std::move(events));
-  }
-  std::vector<DiscoveredEndpoint> discovered() override { return participant_->discovered(); }
-
- private:
-  std::shared_ptr<FastParticipant> participant_;
-};
+using FastDds = VendorOf<FastParticipant, FastWriter, FastReader, kTypes>;
 
 }  // namespace
 
@@ -416,7 +368,7 @@ std::string fastdds_type_name(msg::MessageKind kind) {
 }
 
 std::unique_ptr<Backend> make_fastdds_backend(const ParticipantConfig& config) {
-  return std::make_unique<FastBackend>(config);
+  return std::make_unique<BackendOf<FastDds>>(config);
 }
 
 }  // namespace amsys::transport::detail
