@@ -1,14 +1,17 @@
 #pragma once
-// What the Fast DDS and the Cyclone DDS backends share: the conversion of a message between the
+// What the Fast DDS and the Cyclone DDS backends share: an endpoint's QoS decided from the
+// topic table, the conversion of a message between the
 // project's struct and a vendor's generated type, the counts and application callbacks that
 // listener events feed, and the writer, reader and Backend built around a vendor's entities.
 // A vendor file keeps only its vendor's calls (docs/architecture.md, "Transport API").
 //
 // A vendor is VendorOf<Participant, Writer, Reader, its type table>, where
 //   Participant  is constructed from a ParticipantConfig and has discovered();
-//   Writer       is constructed from (Participant&, TopicSpec, Qos, WriterListener&); sample()
+//   Writer       is constructed from (Participant&, TopicSpec, QosPolicy, WriterListener&);
+//   sample()
 //                is its one vendor sample, write() writes it, wait_for_acks(timeout) waits;
-//   Reader       is constructed from (Participant&, TopicSpec, Qos, ReaderListener&) and hands
+//   Reader       is constructed from (Participant&, TopicSpec, QosPolicy, ReaderListener&) and
+//   hands
 //                each valid sample it takes to ReaderListener::sample();
 // and both report their vendor listener's events to the listener they are given.
 
@@ -20,12 +23,46 @@
 #include <memory>
 #include <mutex>
 #include <new>
+#include <optional>
 #include <utility>
 #include <vector>
 
 #include "amsys/transport/transport.hpp"
 
 namespace amsys::transport::detail {
+
+// ---- QoS --------------------------------------------------------------------------------------
+
+enum class History : std::uint8_t { keep_last, keep_all };
+
+// An endpoint's QoS, decided once from the topic table's Qos (docs/architecture.md, "QoS table");
+// each backend maps every field to its vendor's calls.
+struct QosPolicy {
+  Reliability reliability = Reliability::reliable;
+  History history = History::keep_last;
+  int depth = 1;  // keep-last depth; 0 with keep-all
+  Durability durability = Durability::volatile_;
+  std::optional<std::chrono::nanoseconds> deadline;          // none: no deadline
+  std::optional<std::chrono::nanoseconds> liveliness_lease;  // automatic liveliness; none: infinite
+  // Reliable writers; none: the backend's default. Cyclone DDS has no such per-writer setting
+  // (Qos::heartbeat_period says why).
+  std::optional<std::chrono::nanoseconds> heartbeat_period;
+};
+
+inline QosPolicy decide_qos(const Qos& qos) {
+  const auto set = [](std::chrono::nanoseconds d) -> std::optional<std::chrono::nanoseconds> {
+    if (d.count() > 0) return d;
+    return std::nullopt;
+  };
+  const bool keep_last = qos.history_depth > 0;
+  return QosPolicy{.reliability = qos.reliability,
+                   .history = keep_last ? History::keep_last : History::keep_all,
+                   .depth = keep_last ? qos.history_depth : 0,
+                   .durability = qos.durability,
+                   .deadline = set(qos.deadline),
+                   .liveliness_lease = set(qos.liveliness_lease),
+                   .heartbeat_period = set(qos.heartbeat_period)};
+}
 
 // ---- message conversion -------------------------------------------------------------------------
 
@@ -154,7 +191,7 @@ class WriterOf final : public WriterImpl {
       : participant_(std::move(participant)),
         ops_(V::ops(spec.kind)),
         listener_(std::move(events)),
-        writer_(*participant_, spec, qos, listener_) {}
+        writer_(*participant_, spec, decide_qos(qos), listener_) {}
 
   void write(const void* sample) override {
     std::lock_guard lock(mutex_);
@@ -182,7 +219,7 @@ class ReaderOf final : public ReaderImpl {
            const Qos& qos, SampleCallback on_data, ReaderEvents events)
       : participant_(std::move(participant)),
         listener_(V::ops(spec.kind), std::move(on_data), std::move(events)),
-        reader_(*participant_, spec, qos, listener_) {}
+        reader_(*participant_, spec, decide_qos(qos), listener_) {}
 
   int matched() const override { return listener_.matched_count(); }
   int alive_writers() const override { return listener_.alive_writers(); }

@@ -2,6 +2,7 @@
 // amsys.h; the message mapping for this vendor is the AMSYS_MESSAGES expansion below.
 #include <dds/dds.h>
 
+#include <algorithm>
 #include <mutex>
 
 #include "amsys/transport/transport.hpp"
@@ -57,30 +58,27 @@ struct QosHandle {
   ~QosHandle() { dds_delete_qos(q); }
 };
 
-void apply_qos(dds_qos_t* q, const Qos& qos) {
+// The heartbeat period has no per-writer setting here (Qos::heartbeat_period says why).
+void map_qos(dds_qos_t* q, const QosPolicy& qos) {
   dds_qset_reliability(q,
                        qos.reliability == Reliability::reliable ? DDS_RELIABILITY_RELIABLE
                                                                 : DDS_RELIABILITY_BEST_EFFORT,
                        DDS_MSECS(100));
-  if (qos.history_depth > 0) {
-    dds_qset_history(q, DDS_HISTORY_KEEP_LAST, qos.history_depth);
-  } else {
-    dds_qset_history(q, DDS_HISTORY_KEEP_ALL, 0);
-  }
+  const dds_history_kind_t history =
+      qos.history == History::keep_last ? DDS_HISTORY_KEEP_LAST : DDS_HISTORY_KEEP_ALL;
+  dds_qset_history(q, history, qos.depth);
   dds_qset_durability(q, qos.durability == Durability::transient_local
                              ? DDS_DURABILITY_TRANSIENT_LOCAL
                              : DDS_DURABILITY_VOLATILE);
   if (qos.durability == Durability::transient_local) {
     // Cyclone keeps for late joiners what the durability-service history says (default: the last
     // sample only), not the writer's history; Fast DDS keeps the writer's history. Make them agree.
-    dds_qset_durability_service(
-        q, 0, qos.history_depth > 0 ? DDS_HISTORY_KEEP_LAST : DDS_HISTORY_KEEP_ALL,
-        qos.history_depth > 0 ? qos.history_depth : 1, DDS_LENGTH_UNLIMITED, DDS_LENGTH_UNLIMITED,
-        DDS_LENGTH_UNLIMITED);
+    dds_qset_durability_service(q, 0, history, std::max(qos.depth, 1), DDS_LENGTH_UNLIMITED,
+                                DDS_LENGTH_UNLIMITED, DDS_LENGTH_UNLIMITED);
   }
-  if (qos.deadline.count() > 0) dds_qset_deadline(q, qos.deadline.count());
-  if (qos.liveliness_lease.count() > 0) {
-    dds_qset_liveliness(q, DDS_LIVELINESS_AUTOMATIC, qos.liveliness_lease.count());
+  if (qos.deadline) dds_qset_deadline(q, qos.deadline->count());
+  if (qos.liveliness_lease) {
+    dds_qset_liveliness(q, DDS_LIVELINESS_AUTOMATIC, qos.liveliness_lease->count());
   }
   // XCDR1 only: what fastddsgen's plain CDR speaks (docs/architecture.md, "Types on the wire").
   const dds_data_representation_id_t xcdr1 = DDS_DATA_REPRESENTATION_XCDR1;
@@ -186,11 +184,11 @@ template <class SetCallbacks>
 dds_entity_t create_endpoint(dds_entity_t (*create)(dds_entity_t, dds_entity_t, const dds_qos_t*,
                                                     const dds_listener_t*),
                              const char* what, CycloneParticipant& participant,
-                             const TopicSpec& spec, const Qos& qos, void* arg,
+                             const TopicSpec& spec, const QosPolicy& qos, void* arg,
                              SetCallbacks set_callbacks) {
   const dds_entity_t topic = participant.topic(spec);
   QosHandle q;
-  apply_qos(q.q, qos);
+  map_qos(q.q, qos);
   dds_listener_t* callbacks = dds_create_listener(arg);
   set_callbacks(callbacks);
   const dds_entity_t entity = create(participant.handle(), topic, q.q, callbacks);
@@ -200,7 +198,7 @@ dds_entity_t create_endpoint(dds_entity_t (*create)(dds_entity_t, dds_entity_t, 
 
 class CycloneWriter {
  public:
-  CycloneWriter(CycloneParticipant& participant, const TopicSpec& spec, const Qos& qos,
+  CycloneWriter(CycloneParticipant& participant, const TopicSpec& spec, const QosPolicy& qos,
                 WriterListener& listener)
       : vendor_sample_(type_of(spec.kind).vendor_size) {
     writer_ = create_endpoint(&dds_create_writer, "dds_create_writer", participant, spec, qos,
@@ -234,7 +232,7 @@ class CycloneWriter {
 
 class CycloneReader {
  public:
-  CycloneReader(CycloneParticipant& participant, const TopicSpec& spec, const Qos& qos,
+  CycloneReader(CycloneParticipant& participant, const TopicSpec& spec, const QosPolicy& qos,
                 ReaderListener& listener)
       : listener_(listener), vendor_sample_(type_of(spec.kind).vendor_size) {
     reader_ = create_endpoint(&dds_create_reader, "dds_create_reader", participant, spec, qos, this,

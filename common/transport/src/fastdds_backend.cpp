@@ -68,23 +68,23 @@ Duration_t duration_of(std::chrono::nanoseconds ns) {
 }
 
 template <class EntityQos>
-void apply_qos(EntityQos& q, const Qos& qos) {
+void map_qos(EntityQos& q, const QosPolicy& qos) {
   q.reliability().kind = qos.reliability == Reliability::reliable
                              ? fdds::RELIABLE_RELIABILITY_QOS
                              : fdds::BEST_EFFORT_RELIABILITY_QOS;
-  if (qos.history_depth > 0) {
+  if (qos.history == History::keep_last) {
     q.history().kind = fdds::KEEP_LAST_HISTORY_QOS;
-    q.history().depth = qos.history_depth;
+    q.history().depth = qos.depth;
   } else {
     q.history().kind = fdds::KEEP_ALL_HISTORY_QOS;
   }
   q.durability().kind = qos.durability == Durability::transient_local
                             ? fdds::TRANSIENT_LOCAL_DURABILITY_QOS
                             : fdds::VOLATILE_DURABILITY_QOS;
-  if (qos.deadline.count() > 0) q.deadline().period = duration_of(qos.deadline);
-  if (qos.liveliness_lease.count() > 0) {
+  if (qos.deadline) q.deadline().period = duration_of(*qos.deadline);
+  if (qos.liveliness_lease) {
     q.liveliness().kind = fdds::AUTOMATIC_LIVELINESS_QOS;
-    q.liveliness().lease_duration = duration_of(qos.liveliness_lease);
+    q.liveliness().lease_duration = duration_of(*qos.liveliness_lease);
   }
   // Data-sharing dropped samples with keep-last 1 on this Fast DDS (DESIGN.md): off everywhere.
   q.data_sharing().off();
@@ -92,6 +92,33 @@ void apply_qos(EntityQos& q, const Qos& qos) {
     q.representation().m_value.clear();
     q.representation().m_value.push_back(fdds::XCDR_DATA_REPRESENTATION);
   }
+}
+
+// A writer also announces its liveliness five times a lease, and sends a heartbeat every 50 ms
+// unless the topic asks for another period.
+fdds::DataWriterQos writer_qos(const QosPolicy& qos) {
+  fdds::DataWriterQos q = fdds::DATAWRITER_QOS_DEFAULT;
+  map_qos(q, qos);
+  if (qos.liveliness_lease)
+    q.liveliness().announcement_period = duration_of(*qos.liveliness_lease / 5);
+  q.reliable_writer_qos().times.heartbeatPeriod =
+      duration_of(qos.heartbeat_period.value_or(std::chrono::milliseconds(50)));
+  return q;
+}
+
+// Fast DDS 2.9 re-arms a reader's deadline timer with the time left truncated to whole
+// milliseconds, so a 3 ms deadline fires 2.0-2.9 ms after the last sample: a third of the
+// events at 1 kHz would be false. Requesting ceil(D) + 1 ms makes it fire no earlier than D after
+// the last sample (and before D + 1 ms), as Cyclone DDS does. A requested deadline longer than
+// the offered one stays compatible with every writer.
+fdds::DataReaderQos reader_qos(QosPolicy qos) {
+  if (qos.deadline) {
+    qos.deadline =
+        std::chrono::ceil<std::chrono::milliseconds>(*qos.deadline) + std::chrono::milliseconds(1);
+  }
+  fdds::DataReaderQos q = fdds::DATAREADER_QOS_DEFAULT;
+  map_qos(q, qos);
+  return q;
 }
 
 // Port 0: Fast DDS derives the well-known ports from domain and participant (for an initial peer:
@@ -257,19 +284,11 @@ class FastEndpoint {
 // ---- writer -----------------------------------------------------------------------------------
 class FastWriter final : public fdds::DataWriterListener {
  public:
-  FastWriter(FastParticipant& participant, const TopicSpec& spec, const Qos& qos,
+  FastWriter(FastParticipant& participant, const TopicSpec& spec, const QosPolicy& qos,
              WriterListener& listener)
       : endpoint_(participant, spec), listener_(listener) {
-    fdds::DataWriterQos q = fdds::DATAWRITER_QOS_DEFAULT;
-    apply_qos(q, qos);
-    if (qos.liveliness_lease.count() > 0) {
-      q.liveliness().announcement_period = duration_of(qos.liveliness_lease / 5);
-    }
-    q.reliable_writer_qos().times.heartbeatPeriod = qos.heartbeat_period.count() > 0
-                                                        ? duration_of(qos.heartbeat_period)
-                                                        : Duration_t(0, 50000000);
-    writer_ = endpoint_.participant().publisher()->create_datawriter(endpoint_.topic(), q, this,
-                                                                     fdds::StatusMask::all());
+    writer_ = endpoint_.participant().publisher()->create_datawriter(
+        endpoint_.topic(), writer_qos(qos), this, fdds::StatusMask::all());
     if (writer_ == nullptr) {
       throw TransportError("fastdds: create_datawriter(" + std::string(spec.name) + ") failed");
     }
@@ -302,28 +321,13 @@ class FastWriter final : public fdds::DataWriterListener {
 };
 
 // ---- reader -----------------------------------------------------------------------------------
-// Fast DDS 2.9 re-arms a reader's deadline timer with the time left truncated to whole
-// milliseconds, so a 3 ms deadline fires 2.0-2.9 ms after the last sample: a third of the
-// events at 1 kHz would be false. Requesting ceil(D) + 1 ms makes it fire no earlier than D after
-// the last sample (and before D + 1 ms), as Cyclone DDS does. A requested deadline longer than
-// the offered one stays compatible with every writer.
-Qos reader_qos(Qos qos) {
-  if (qos.deadline.count() > 0) {
-    const auto ms = std::chrono::ceil<std::chrono::milliseconds>(qos.deadline);
-    qos.deadline = ms + std::chrono::milliseconds(1);
-  }
-  return qos;
-}
-
 class FastReader final : public fdds::DataReaderListener {
  public:
-  FastReader(FastParticipant& participant, const TopicSpec& spec, const Qos& qos,
+  FastReader(FastParticipant& participant, const TopicSpec& spec, const QosPolicy& qos,
              ReaderListener& listener)
       : endpoint_(participant, spec), listener_(listener) {
-    fdds::DataReaderQos q = fdds::DATAREADER_QOS_DEFAULT;
-    apply_qos(q, reader_qos(qos));
-    reader_ = endpoint_.participant().subscriber()->create_datareader(endpoint_.topic(), q, this,
-                                                                      fdds::StatusMask::all());
+    reader_ = endpoint_.participant().subscriber()->create_datareader(
+        endpoint_.topic(), reader_qos(qos), this, fdds::StatusMask::all());
     if (reader_ == nullptr) {
       throw TransportError("fastdds: create_datareader(" + std::string(spec.name) + ") failed");
     }
