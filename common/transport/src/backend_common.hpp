@@ -101,10 +101,12 @@ constexpr MessageOps message_ops() {
 
 // ---- listener events ----------------------------------------------------------------------------
 
-// Where a vendor writer's listener reports: keeps the matched count, calls the application.
-class WriterListener {
+// Where a vendor endpoint's listener reports what writers and readers both have: keeps the
+// matched count and calls the application's on_matched and on_deadline_missed.
+template <class Events>
+class EndpointListener {
  public:
-  explicit WriterListener(WriterEvents events) : events_(std::move(events)) {}
+  explicit EndpointListener(Events events) : events_(std::move(events)) {}
 
   void matched(int current_count) {
     matched_.store(current_count);
@@ -115,19 +117,23 @@ class WriterListener {
   }
   int matched_count() const { return matched_.load(); }
 
+ protected:
+  Events events_;
+
  private:
-  WriterEvents events_;
   std::atomic<int> matched_{0};
 };
 
-// Where a vendor reader's listener reports: converts each sample into the one project sample
-// allocated at creation, keeps the matched and alive counts, calls the application.
-class ReaderListener {
+using WriterListener = EndpointListener<WriterEvents>;
+
+// A reader's listener also converts each sample into the one project sample allocated at
+// creation, and keeps the alive count.
+class ReaderListener : public EndpointListener<ReaderEvents> {
  public:
   ReaderListener(const MessageOps& ops, SampleCallback on_data, ReaderEvents events)
-      : ops_(ops),
+      : EndpointListener(std::move(events)),
+        ops_(ops),
         on_data_(std::move(on_data)),
-        events_(std::move(events)),
         project_sample_(ops.project_size) {
     ops_.construct_project(project_sample_.data());
   }
@@ -138,26 +144,16 @@ class ReaderListener {
     ops_.from_vendor(vendor_sample, project_sample_.data());
     on_data_(project_sample_.data(), info);
   }
-  void matched(int current_count) {
-    matched_.store(current_count);
-    if (events_.on_matched) events_.on_matched(current_count);
-  }
-  void deadline_missed(std::uint64_t total_count) {
-    if (events_.on_deadline_missed) events_.on_deadline_missed(total_count);
-  }
   void liveliness_changed(int alive_count, int not_alive_count) {
     alive_.store(alive_count);
     if (events_.on_liveliness_changed) events_.on_liveliness_changed(alive_count, not_alive_count);
   }
-  int matched_count() const { return matched_.load(); }
   int alive_writers() const { return alive_.load(); }
 
  private:
   const MessageOps& ops_;
   SampleCallback on_data_;
-  ReaderEvents events_;
   std::vector<std::byte> project_sample_;  // holds a trivially copyable msg:: struct
-  std::atomic<int> matched_{0};
   std::atomic<int> alive_{0};
 };
 
