@@ -1,19 +1,17 @@
 #pragma once
-// What the Fast DDS and the Cyclone DDS backends share: an endpoint's QoS decided from the
-// topic table, the conversion of a message between the
-// project's struct and a vendor's generated type, the counts and application callbacks that
-// listener events feed, and the writer, reader and Backend built around a vendor's entities.
-// A vendor file keeps only its vendor's calls (docs/architecture.md, "Transport API").
+// What the Fast DDS and the Cyclone DDS backends share: an endpoint's QoS decided from the topic
+// table, the conversion of a message between the project's struct and a vendor's generated type,
+// the counts and application callbacks that listener events feed, and the writer, reader and
+// Backend built around a vendor's entities. A vendor file keeps only its vendor's calls
+// (docs/architecture.md, "Transport API").
 //
-// A vendor is VendorOf<Participant, Writer, Reader, its type table>, where
-//   Participant  is constructed from a ParticipantConfig and has discovered();
-//   Writer       is constructed from (Participant&, TopicSpec, QosPolicy, WriterListener&);
-//   sample()
-//                is its one vendor sample, write() writes it, wait_for_acks(timeout) waits;
-//   Reader       is constructed from (Participant&, TopicSpec, QosPolicy, ReaderListener&) and
-//   hands
-//                each valid sample it takes to ReaderListener::sample();
-// and both report their vendor listener's events to the listener they are given.
+// A vendor is VendorOf<Participant, Writer, Reader, its type table>:
+// - Participant is constructed from a ParticipantConfig and has discovered();
+// - Writer is constructed from (Participant&, TopicSpec, QosPolicy, WriterListener&); sample() is
+//   its one vendor sample, write() writes it, wait_for_acks(timeout) waits for acknowledgments;
+// - Reader is constructed from (Participant&, TopicSpec, QosPolicy, ReaderListener&) and hands
+//   each valid sample it takes to ReaderListener::sample().
+// Writer and Reader report their vendor listener's events to the listener they are given.
 
 #include <atomic>
 #include <chrono>
@@ -50,7 +48,7 @@ struct QosPolicy {
 };
 
 inline QosPolicy decide_qos(const Qos& qos) {
-  const auto set = [](std::chrono::nanoseconds d) -> std::optional<std::chrono::nanoseconds> {
+  const auto given = [](std::chrono::nanoseconds d) -> std::optional<std::chrono::nanoseconds> {
     if (d.count() > 0) return d;
     return std::nullopt;
   };
@@ -59,9 +57,9 @@ inline QosPolicy decide_qos(const Qos& qos) {
                    .history = keep_last ? History::keep_last : History::keep_all,
                    .depth = keep_last ? qos.history_depth : 0,
                    .durability = qos.durability,
-                   .deadline = set(qos.deadline),
-                   .liveliness_lease = set(qos.liveliness_lease),
-                   .heartbeat_period = set(qos.heartbeat_period)};
+                   .deadline = given(qos.deadline),
+                   .liveliness_lease = given(qos.liveliness_lease),
+                   .heartbeat_period = given(qos.heartbeat_period)};
 }
 
 // ---- message conversion -------------------------------------------------------------------------
@@ -200,7 +198,7 @@ class WriterOf final : public WriterImpl {
   }
 
  private:
-  // Declared before the vendor writer: both outlive it and the listener calls it makes.
+  // Declared before the vendor writer, so they outlive it and the listener calls it makes.
   std::shared_ptr<typename V::Participant> participant_;
   const MessageOps& ops_;
   WriterListener listener_;
@@ -221,7 +219,7 @@ class ReaderOf final : public ReaderImpl {
   int alive_writers() const override { return listener_.alive_writers(); }
 
  private:
-  // Declared before the vendor reader: both outlive it and the listener calls it makes.
+  // Declared before the vendor reader, so they outlive it and the listener calls it makes.
   std::shared_ptr<typename V::Participant> participant_;
   ReaderListener listener_;
   typename V::Reader reader_;

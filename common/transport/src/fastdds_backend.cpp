@@ -99,8 +99,9 @@ void map_qos(EntityQos& q, const QosPolicy& qos) {
 fdds::DataWriterQos writer_qos(const QosPolicy& qos) {
   fdds::DataWriterQos q = fdds::DATAWRITER_QOS_DEFAULT;
   map_qos(q, qos);
-  if (qos.liveliness_lease)
+  if (qos.liveliness_lease) {
     q.liveliness().announcement_period = duration_of(*qos.liveliness_lease / 5);
+  }
   q.reliable_writer_qos().times.heartbeatPeriod =
       duration_of(qos.heartbeat_period.value_or(std::chrono::milliseconds(50)));
   return q;
