@@ -17,11 +17,12 @@
 #include <fastdds/dds/topic/Topic.hpp>
 #include <fastdds/dds/topic/TypeSupport.hpp>
 
-#include <atomic>
 #include <map>
 #include <mutex>
+#include <sstream>
 
 #include "amsys/transport/transport.hpp"
+#include "backend_common.hpp"
 #include "copy_fields.hpp"
 #include "fastdds/amsysPubSubTypes.h"
 #include "net.hpp"
@@ -39,37 +40,21 @@ using ::amsys::transport::detail::copy;  // the field-level overloads
 // ---- message mapping --------------------------------------------------------------------------
 #define AMSYS_TO_F(type, name, unit) copy(d.name(), s.name);
 #define AMSYS_FROM_F(type, name, unit) copy(d.name, s.name());
-#define AMSYS_F_MAPPING(Type, FIELDS)                                    \
-  [[maybe_unused]] void copy(::amsys::dds::Type& d, const msg::Type& s); \
-  [[maybe_unused]] void copy(msg::Type& d, const ::amsys::dds::Type& s); \
-  void copy(::amsys::dds::Type& d, const msg::Type& s) {                 \
-    FIELDS(AMSYS_TO_F)                                                   \
-  }                                                                      \
-  void copy(msg::Type& d, const ::amsys::dds::Type& s) {                 \
-    FIELDS(AMSYS_FROM_F)                                                 \
-  }
+#define AMSYS_F_MAPPING(Type, FIELDS) \
+  AMSYS_VENDOR_COPY(::amsys::dds::Type, Type, FIELDS, AMSYS_TO_F, AMSYS_FROM_F)
 AMSYS_MESSAGES(AMSYS_F_MAPPING)
 #undef AMSYS_F_MAPPING
 #undef AMSYS_FROM_F
 #undef AMSYS_TO_F
 
 struct FastType {
+  MessageOps ops;
   fdds::TopicDataType* (*make_type)();
-  void (*to_vendor)(const void* project, void* vendor);
-  void (*from_vendor)(const void* vendor, void* project);
-  void (*construct_project)(void* storage);
-  std::size_t project_size;
 };
 
-#define AMSYS_F_TYPE(Type, FIELDS)                                                          \
-  FastType{[]() -> fdds::TopicDataType* { return new ::amsys::dds::Type##PubSubType(); },   \
-           [](const void* p, void* v) {                                                     \
-             copy(*static_cast<::amsys::dds::Type*>(v), *static_cast<const msg::Type*>(p)); \
-           },                                                                               \
-           [](const void* v, void* p) {                                                     \
-             copy(*static_cast<msg::Type*>(p), *static_cast<const ::amsys::dds::Type*>(v)); \
-           },                                                                               \
-           [](void* p) { new (p) msg::Type{}; }, sizeof(msg::Type)},
+#define AMSYS_F_TYPE(Type, FIELDS)                                   \
+  FastType{message_ops<::amsys::dds::Type, msg::Type, copy, copy>(), \
+           []() -> fdds::TopicDataType* { return new ::amsys::dds::Type##PubSubType(); }},
 const FastType kTypes[] = {AMSYS_MESSAGES(AMSYS_F_TYPE)};
 #undef AMSYS_F_TYPE
 
@@ -83,23 +68,23 @@ Duration_t duration_of(std::chrono::nanoseconds ns) {
 }
 
 template <class EntityQos>
-void apply_qos(EntityQos& q, const Qos& qos) {
+void map_qos(EntityQos& q, const QosPolicy& qos) {
   q.reliability().kind = qos.reliability == Reliability::reliable
                              ? fdds::RELIABLE_RELIABILITY_QOS
                              : fdds::BEST_EFFORT_RELIABILITY_QOS;
-  if (qos.history_depth > 0) {
+  if (qos.history == History::keep_last) {
     q.history().kind = fdds::KEEP_LAST_HISTORY_QOS;
-    q.history().depth = qos.history_depth;
+    q.history().depth = qos.depth;
   } else {
     q.history().kind = fdds::KEEP_ALL_HISTORY_QOS;
   }
   q.durability().kind = qos.durability == Durability::transient_local
                             ? fdds::TRANSIENT_LOCAL_DURABILITY_QOS
                             : fdds::VOLATILE_DURABILITY_QOS;
-  if (qos.deadline.count() > 0) q.deadline().period = duration_of(qos.deadline);
-  if (qos.liveliness_lease.count() > 0) {
+  if (qos.deadline) q.deadline().period = duration_of(*qos.deadline);
+  if (qos.liveliness_lease) {
     q.liveliness().kind = fdds::AUTOMATIC_LIVELINESS_QOS;
-    q.liveliness().lease_duration = duration_of(qos.liveliness_lease);
+    q.liveliness().lease_duration = duration_of(*qos.liveliness_lease);
   }
   // Data-sharing dropped samples with keep-last 1 on this Fast DDS: off everywhere
   // (docs/architecture.md, "QoS table").
@@ -108,6 +93,34 @@ void apply_qos(EntityQos& q, const Qos& qos) {
     q.representation().m_value.clear();
     q.representation().m_value.push_back(fdds::XCDR_DATA_REPRESENTATION);
   }
+}
+
+// A writer also announces its liveliness five times a lease, and sends a heartbeat every 50 ms
+// unless the topic asks for another period.
+fdds::DataWriterQos writer_qos(const QosPolicy& qos) {
+  fdds::DataWriterQos q = fdds::DATAWRITER_QOS_DEFAULT;
+  map_qos(q, qos);
+  if (qos.liveliness_lease) {
+    q.liveliness().announcement_period = duration_of(*qos.liveliness_lease / 5);
+  }
+  q.reliable_writer_qos().times.heartbeatPeriod =
+      duration_of(qos.heartbeat_period.value_or(std::chrono::milliseconds(50)));
+  return q;
+}
+
+// Fast DDS 2.9 re-arms a reader's deadline timer with the time left truncated to whole
+// milliseconds, so a 3 ms deadline fires 2.0-2.9 ms after the last sample: a third of the
+// events at 1 kHz would be false. Requesting ceil(D) + 1 ms makes it fire no earlier than D after
+// the last sample (and before D + 1 ms), as Cyclone DDS does. A requested deadline longer than
+// the offered one stays compatible with every writer.
+fdds::DataReaderQos reader_qos(QosPolicy qos) {
+  if (qos.deadline) {
+    qos.deadline =
+        std::chrono::ceil<std::chrono::milliseconds>(*qos.deadline) + std::chrono::milliseconds(1);
+  }
+  fdds::DataReaderQos q = fdds::DATAREADER_QOS_DEFAULT;
+  map_qos(q, qos);
+  return q;
 }
 
 // Port 0: Fast DDS derives the well-known ports from domain and participant (for an initial peer:
@@ -247,169 +260,113 @@ class FastParticipant final : public fdds::DomainParticipantListener {
   std::map<std::string, DiscoveredEndpoint> endpoints_;
 };
 
-// ---- writer -----------------------------------------------------------------------------------
-class FastWriter final : public WriterImpl, public fdds::DataWriterListener {
+// What a writer and a reader both hold: the participant, the topic and one sample of its vendor
+// type, allocated at creation (the writer converts into it, the reader takes into it).
+class FastEndpoint {
  public:
-  FastWriter(std::shared_ptr<FastParticipant> participant, const TopicSpec& spec, const Qos& qos,
-             WriterEvents events)
-      : participant_(std::move(participant)),
-        type_(type_of(spec.kind)),
-        events_(std::move(events)) {
-    fdds::Topic* topic = participant_->topic(spec);
-    type_support_ = participant_->type_support(spec);
-    vendor_sample_ = type_support_.create_data();
-    fdds::DataWriterQos q = fdds::DATAWRITER_QOS_DEFAULT;
-    apply_qos(q, qos);
-    if (qos.liveliness_lease.count() > 0) {
-      q.liveliness().announcement_period = duration_of(qos.liveliness_lease / 5);
-    }
-    q.reliable_writer_qos().times.heartbeatPeriod = qos.heartbeat_period.count() > 0
-                                                        ? duration_of(qos.heartbeat_period)
-                                                        : Duration_t(0, 50000000);
-    writer_ = participant_->publisher()->create_datawriter(topic, q, this, fdds::StatusMask::all());
+  FastEndpoint(FastParticipant& participant, const TopicSpec& spec)
+      : participant_(participant),
+        topic_(participant.topic(spec)),  // registers the type the sample is of
+        type_support_(participant.type_support(spec)),
+        sample_(type_support_.create_data()) {}
+  ~FastEndpoint() { type_support_.delete_data(sample_); }
+  FastEndpoint(const FastEndpoint&) = delete;
+  FastEndpoint& operator=(const FastEndpoint&) = delete;
+
+  FastParticipant& participant() const { return participant_; }
+  fdds::Topic* topic() const { return topic_; }
+  void* sample() const { return sample_; }
+
+ private:
+  FastParticipant& participant_;
+  fdds::Topic* topic_;
+  fdds::TypeSupport type_support_;
+  void* sample_;
+};
+
+// ---- writer -----------------------------------------------------------------------------------
+class FastWriter final : public fdds::DataWriterListener {
+ public:
+  FastWriter(FastParticipant& participant, const TopicSpec& spec, const QosPolicy& qos,
+             WriterListener& listener)
+      : endpoint_(participant, spec), listener_(listener) {
+    writer_ = endpoint_.participant().publisher()->create_datawriter(
+        endpoint_.topic(), writer_qos(qos), this, fdds::StatusMask::all());
     if (writer_ == nullptr) {
-      type_support_.delete_data(vendor_sample_);
       throw TransportError("fastdds: create_datawriter(" + std::string(spec.name) + ") failed");
     }
   }
   ~FastWriter() override {
     writer_->set_listener(nullptr);
-    participant_->publisher()->delete_datawriter(writer_);
-    type_support_.delete_data(vendor_sample_);
+    endpoint_.participant().publisher()->delete_datawriter(writer_);
   }
 
-  void write(const void* sample) override {
-    std::lock_guard lock(mutex_);
-    type_.to_vendor(sample, vendor_sample_);
-    if (!writer_->write(vendor_sample_)) throw TransportError("fastdds: write failed");
+  void* sample() { return endpoint_.sample(); }
+  void write() {
+    if (!writer_->write(endpoint_.sample())) throw TransportError("fastdds: write failed");
   }
-  int matched() const override { return matched_.load(); }
-  bool wait_for_acks(std::chrono::nanoseconds timeout) override {
+  bool wait_for_acks(std::chrono::nanoseconds timeout) {
     return writer_->wait_for_acknowledgments(duration_of(timeout)) == ReturnCode::RETCODE_OK;
   }
 
   void on_publication_matched(fdds::DataWriter*, const fdds::PublicationMatchedStatus& s) override {
-    matched_.store(s.current_count);
-    if (events_.on_matched) events_.on_matched(s.current_count);
+    listener_.matched(s.current_count);
   }
   void on_offered_deadline_missed(fdds::DataWriter*,
                                   const fdds::OfferedDeadlineMissedStatus& s) override {
-    if (events_.on_deadline_missed)
-      events_.on_deadline_missed(static_cast<std::uint64_t>(s.total_count));
+    listener_.deadline_missed(static_cast<std::uint64_t>(s.total_count));
   }
 
  private:
-  std::shared_ptr<FastParticipant> participant_;
-  const FastType& type_;
-  WriterEvents events_;
-  fdds::TypeSupport type_support_;
-  void* vendor_sample_ = nullptr;  // one sample, allocated at creation
+  FastEndpoint endpoint_;
+  WriterListener& listener_;
   fdds::DataWriter* writer_ = nullptr;
-  std::mutex mutex_;
-  std::atomic<int> matched_{0};
 };
 
 // ---- reader -----------------------------------------------------------------------------------
-// Fast DDS 2.9 re-arms a reader's deadline timer with the time left truncated to whole
-// milliseconds, so a 3 ms deadline fires 2.0-2.9 ms after the last sample: a third of the
-// events at 1 kHz would be false. Requesting ceil(D) + 1 ms makes it fire no earlier than D after
-// the last sample (and before D + 1 ms), as Cyclone DDS does. A requested deadline longer than
-// the offered one stays compatible with every writer.
-Qos reader_qos(Qos qos) {
-  if (qos.deadline.count() > 0) {
-    const auto ms = std::chrono::ceil<std::chrono::milliseconds>(qos.deadline);
-    qos.deadline = ms + std::chrono::milliseconds(1);
-  }
-  return qos;
-}
-
-class FastReader final : public ReaderImpl, public fdds::DataReaderListener {
+class FastReader final : public fdds::DataReaderListener {
  public:
-  FastReader(std::shared_ptr<FastParticipant> participant, const TopicSpec& spec, const Qos& qos,
-             SampleCallback on_data, ReaderEvents events)
-      : participant_(std::move(participant)),
-        type_(type_of(spec.kind)),
-        on_data_(std::move(on_data)),
-        events_(std::move(events)),
-        project_sample_(type_.project_size) {
-    type_.construct_project(project_sample_.data());
-    fdds::Topic* topic = participant_->topic(spec);
-    type_support_ = participant_->type_support(spec);
-    vendor_sample_ = type_support_.create_data();
-    fdds::DataReaderQos q = fdds::DATAREADER_QOS_DEFAULT;
-    apply_qos(q, reader_qos(qos));
-    reader_ =
-        participant_->subscriber()->create_datareader(topic, q, this, fdds::StatusMask::all());
+  FastReader(FastParticipant& participant, const TopicSpec& spec, const QosPolicy& qos,
+             ReaderListener& listener)
+      : endpoint_(participant, spec), listener_(listener) {
+    reader_ = endpoint_.participant().subscriber()->create_datareader(
+        endpoint_.topic(), reader_qos(qos), this, fdds::StatusMask::all());
     if (reader_ == nullptr) {
-      type_support_.delete_data(vendor_sample_);
       throw TransportError("fastdds: create_datareader(" + std::string(spec.name) + ") failed");
     }
   }
   ~FastReader() override {
     reader_->set_listener(nullptr);
-    participant_->subscriber()->delete_datareader(reader_);
-    type_support_.delete_data(vendor_sample_);
+    endpoint_.participant().subscriber()->delete_datareader(reader_);
   }
-
-  int matched() const override { return matched_.load(); }
-  int alive_writers() const override { return alive_.load(); }
 
   void on_data_available(fdds::DataReader* reader) override {
     fdds::SampleInfo info;
-    while (reader->take_next_sample(vendor_sample_, &info) == ReturnCode::RETCODE_OK) {
-      if (!info.valid_data || !on_data_) continue;
-      type_.from_vendor(vendor_sample_, project_sample_.data());
-      on_data_(project_sample_.data(), SampleInfo{info.source_timestamp.to_ns()});
+    while (reader->take_next_sample(endpoint_.sample(), &info) == ReturnCode::RETCODE_OK) {
+      if (info.valid_data) {
+        listener_.sample(endpoint_.sample(), SampleInfo{info.source_timestamp.to_ns()});
+      }
     }
   }
   void on_subscription_matched(fdds::DataReader*,
                                const fdds::SubscriptionMatchedStatus& s) override {
-    matched_.store(s.current_count);
-    if (events_.on_matched) events_.on_matched(s.current_count);
+    listener_.matched(s.current_count);
   }
   void on_requested_deadline_missed(fdds::DataReader*,
                                     const fdds::RequestedDeadlineMissedStatus& s) override {
-    if (events_.on_deadline_missed)
-      events_.on_deadline_missed(static_cast<std::uint64_t>(s.total_count));
+    listener_.deadline_missed(static_cast<std::uint64_t>(s.total_count));
   }
   void on_liveliness_changed(fdds::DataReader*, const fdds::LivelinessChangedStatus& s) override {
-    alive_.store(s.alive_count);
-    if (events_.on_liveliness_changed)
-      events_.on_liveliness_changed(s.alive_count, s.not_alive_count);
+    listener_.liveliness_changed(s.alive_count, s.not_alive_count);
   }
 
  private:
-  std::shared_ptr<FastParticipant> participant_;
-  const FastType& type_;
-  SampleCallback on_data_;
-  ReaderEvents events_;
-  fdds::TypeSupport type_support_;
-  void* vendor_sample_ = nullptr;
-  std::vector<std::byte> project_sample_;
+  FastEndpoint endpoint_;
+  ReaderListener& listener_;
   fdds::DataReader* reader_ = nullptr;
-  std::atomic<int> matched_{0};
-  std::atomic<int> alive_{0};
 };
 
-class FastBackend final : public Backend {
- public:
-  explicit FastBackend(const ParticipantConfig& config)
-      : participant_(std::make_shared<FastParticipant>(config)) {}
-
-  std::unique_ptr<WriterImpl> create_writer(const TopicSpec& topic, const Qos& qos,
-                                            WriterEvents events) override {
-    return std::make_unique<FastWriter>(participant_, topic, qos, std::move(events));
-  }
-  std::unique_ptr<ReaderImpl> create_reader(const TopicSpec& topic, const Qos& qos,
-                                            SampleCallback on_data, ReaderEvents events) override {
-    return std::make_unique<FastReader>(participant_, topic, qos, std::move(on_data),
-                                        std::move(events));
-  }
-  std::vector<DiscoveredEndpoint> discovered() override { return participant_->discovered(); }
-
- private:
-  std::shared_ptr<FastParticipant> participant_;
-};
+using FastDds = VendorOf<FastParticipant, FastWriter, FastReader, kTypes>;
 
 }  // namespace
 
@@ -418,7 +375,7 @@ std::string fastdds_type_name(msg::MessageKind kind) {
 }
 
 std::unique_ptr<Backend> make_fastdds_backend(const ParticipantConfig& config) {
-  return std::make_unique<FastBackend>(config);
+  return std::make_unique<BackendOf<FastDds>>(config);
 }
 
 }  // namespace amsys::transport::detail
