@@ -3,7 +3,7 @@
 // publishes. The plant service connects a PlantPort to its writers; the tests connect one to
 // in-process readers (tests/services/test_core_plant_loop.cpp).
 //
-// Lockstep (docs/architecture.md, "Loop modes"): the plant publishes measurement k and steps only
+// Lockstep (docs/architecture.md, "Services, time and loop modes"): the plant publishes measurement k and steps only
 // once the command answering k is in. The step and the next measurement are made at once in the
 // thread that delivers the command (PlantLoop::on_command), so that each period costs the loop's
 // three hops and no fourth wake-up. The plant's own thread paces the loop to its slowest reliable

@@ -22,10 +22,11 @@ struct Qos {
   std::chrono::nanoseconds deadline{0};          // 0: none
   std::chrono::nanoseconds liveliness_lease{0};  // 0: infinite (automatic liveliness)
   // Reliable writers: how often a heartbeat asks the readers to acknowledge. 0: the backend's
-  // default (Fast DDS 50 ms). Fast DDS only: Cyclone DDS 0.10 has no per-writer heartbeat
-  // setting. Its one knob, Internal/HeartbeatInterval, is domain configuration: it would hold for
-  // every writer of the domain, and all participants of a process share the domain the first one
-  // configured. Cyclone schedules heartbeats itself (docs/architecture.md, "QoS table").
+  // default (Fast DDS 50 ms). Per writer on Fast DDS only: Cyclone DDS 0.10 has no per-writer
+  // heartbeat setting. Its one knob, Internal/HeartbeatInterval, is domain configuration, so a
+  // Cyclone participant in lockstep mode sets it for its whole domain to kLockstepHeartbeatPeriod
+  // (the period of every lockstep topic that has one), and in realtime mode leaves Cyclone to
+  // schedule heartbeats itself (docs/architecture.md, "QoS table").
   std::chrono::nanoseconds heartbeat_period{0};
 };
 
