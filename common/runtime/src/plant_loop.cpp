@@ -27,20 +27,12 @@ void PlantLoop::on_command(const msg::ActuatorCommand& c) {
       ++counts_.stale_commands;  // an answer to an earlier measurement, re-sent
       return;
     case Verdict::from_future:
-      if (worth_logging(++counts_.future_commands)) {
-        spdlog::warn(
-            "refused command answering no measurement of this plant: stamp {} ns is ahead of "
-            "plant time {} ns (refused so far: {})",
-            c.stamp_ns, node_.plant().time_ns(), counts_.future_commands);
-      }
+      future_commands_.refuse("stamp {} ns is ahead of plant time {} ns", c.stamp_ns,
+                              node_.plant().time_ns());
       return;
     case Verdict::invalid:
-      if (worth_logging(++counts_.refused_commands)) {
-        spdlog::warn(
-            "refused command answering measurement {}: NaN, Inf or outside the physical limits "
-            "(refused so far: {})",
-            c.measurement_seq, node_.refused_commands());
-      }
+      invalid_commands_.refuse("answering measurement {}: NaN, Inf or outside the physical limits",
+                               c.measurement_seq);
       return;
     case Verdict::accepted:
       break;
@@ -213,7 +205,7 @@ std::string PlantLoop::summary() const {
       n.steps > 0 ? 1e-3 * static_cast<double>(n.loop_ns) / static_cast<double>(n.steps) : 0.0,
       1e-9 * static_cast<double>(n.ack_wait_ns), node_.refused_commands(), node_.missed_deadlines(),
       node_.failsafe_entries(), n.overruns, n.lockstep_misses, n.resends, n.ack_timeouts,
-      n.future_commands);
+      future_commands_.count());
 }
 
 PlantLoopCounts PlantLoop::counts() const {

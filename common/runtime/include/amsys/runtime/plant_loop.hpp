@@ -3,13 +3,13 @@
 // publishes. The plant service connects a PlantPort to its writers; the tests connect one to
 // in-process readers (tests/services/test_core_plant_loop.cpp).
 //
-// Lockstep (docs/architecture.md, "Services, time and loop modes"): the plant publishes measurement k and steps only
-// once the command answering k is in. The step and the next measurement are made at once in the
-// thread that delivers the command (PlantLoop::on_command), so that each period costs the loop's
-// three hops and no fourth wake-up. The plant's own thread paces the loop to its slowest reliable
-// reader every `ack_every` steps (so that no history of `ack_every` samples is overrun), re-sends
-// a measurement that seems lost, and gives up on one after `give_up` (stepping with the last
-// valid command, counted as a miss).
+// Lockstep (docs/architecture.md, "Services, time and loop modes"): the plant publishes measurement
+// k and steps only once the command answering k is in. The step and the next measurement are made
+// at once in the thread that delivers the command (PlantLoop::on_command), so that each period
+// costs the loop's three hops and no fourth wake-up. The plant's own thread paces the loop to its
+// slowest reliable reader every `ack_every` steps (so that no history of `ack_every` samples is
+// overrun), re-sends a measurement that seems lost, and gives up on one after `give_up` (stepping
+// with the last valid command, counted as a miss).
 //
 // Realtime: the plant steps on the wall clock at the control rate, applies the latest valid
 // command, and falls back to the failsafe when commands stop (PlantNode, FailsafeLog).
@@ -22,6 +22,7 @@
 #include <string>
 
 #include "amsys/runtime/plant_node.hpp"
+#include "amsys/runtime/refusals.hpp"
 #include "amsys/transport/messages.hpp"
 
 namespace amsys::runtime {
@@ -52,15 +53,13 @@ struct PlantLoopOptions {
 // What happened in a run, for the plant's last log line.
 struct PlantLoopCounts {
   std::uint64_t steps = 0;
-  std::uint64_t overruns = 0;          // realtime: woken more than a period late
-  std::uint64_t lockstep_misses = 0;   // lockstep: measurements given up on
-  std::uint64_t resends = 0;           // lockstep: measurements published again
-  std::uint64_t ack_timeouts = 0;      // lockstep: readers that did not acknowledge in time
-  std::int64_t loop_ns = 0;            // wall time of the loop, first measurement to last step
-  std::int64_t ack_wait_ns = 0;        // lockstep: of it, waiting for acknowledgments
-  std::uint64_t refused_commands = 0;  // from the wire: invalid values
-  std::uint64_t stale_commands = 0;    // lockstep: answers to an earlier measurement
-  std::uint64_t future_commands = 0;   // realtime: stamped ahead of plant time
+  std::uint64_t overruns = 0;         // realtime: woken more than a period late
+  std::uint64_t lockstep_misses = 0;  // lockstep: measurements given up on
+  std::uint64_t resends = 0;          // lockstep: measurements published again
+  std::uint64_t ack_timeouts = 0;     // lockstep: readers that did not acknowledge in time
+  std::int64_t loop_ns = 0;           // wall time of the loop, first measurement to last step
+  std::int64_t ack_wait_ns = 0;       // lockstep: of it, waiting for acknowledgments
+  std::uint64_t stale_commands = 0;   // lockstep: answers to an earlier measurement
 };
 
 class PlantLoop {
@@ -102,6 +101,9 @@ class PlantLoop {
   std::condition_variable cv_;
   PlantLoopCounts counts_;
   FailsafeLog failsafe_log_;
+  // Refused commands, counted and logged (the plant node counts the invalid ones too).
+  RefusalCounter invalid_commands_{"command"};
+  RefusalCounter future_commands_{"command answering no measurement of this plant"};
   std::size_t events_received_ = 0;
   std::uint64_t state_seq_ = 0;
   std::int64_t last_state_ns_ = 0;
