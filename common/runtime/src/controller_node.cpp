@@ -26,8 +26,9 @@ ControllerService::Answer ControllerService::on_estimate(const msg::StateEstimat
   }
   const std::int64_t t0 = util::monotonic_ns();
   const double t = util::plant_seconds(e.stamp_ns);
-  const control::ControllerInput in = control::make_input(
-      t, e.measurement_seq, to_vector<8>(e.q_measured), plan_.trajectory().sample(t));
+  reference_ = plan_.trajectory().sample(t);
+  const control::ControllerInput in =
+      control::make_input(t, e.measurement_seq, to_vector<8>(e.q_measured), reference_);
   estimation::StateEstimate est;
   est.q = to_vector<8>(e.q);
   est.qd = to_vector<8>(e.qd);

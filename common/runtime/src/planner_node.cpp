@@ -8,15 +8,11 @@
 
 namespace amsys::runtime {
 
-namespace {
-
 model::Vec8 q_of_zeta(const planning::Vec6& zeta) {
   model::Vec8 q;
   q << zeta[0], zeta[1], zeta[2], zeta[3], 0.0, 0.0, zeta[4], zeta[5];
   return q;
 }
-
-}  // namespace
 
 planning::ArmGeometry arm_geometry(const model::VehicleParams& params) {
   const planning::ArmGeometry arm{params.d0, params.L1, params.L2};

@@ -6,6 +6,7 @@
 #include "amsys/model/actuators.hpp"
 #include "amsys/model/dynamics.hpp"
 #include "amsys/runtime/convert.hpp"
+#include "amsys/runtime/planner_node.hpp"
 #include "amsys/runtime/refusals.hpp"
 #include "amsys/util/time.hpp"
 
@@ -92,8 +93,7 @@ model::PlantOptions plant_options(const planning::Scenario* scenario, double rat
   if (scenario != nullptr) {
     p.noise_mean = model::Vec8::Constant(scenario->noise.mean);
     p.noise_std = model::Vec8::Constant(scenario->noise.stddev);
-    const auto& z = scenario->initial_zeta;
-    p.q0 << z[0], z[1], z[2], z[3], 0.0, 0.0, z[4], z[5];
+    p.q0 = q_of_zeta(scenario->initial_zeta);
   }
   return p;
 }

@@ -14,12 +14,6 @@ namespace amsys::sim {
 
 namespace {
 
-model::Vec8 q_of_zeta(const Vec6& zeta) {
-  model::Vec8 q;
-  q << zeta[0], zeta[1], zeta[2], zeta[3], 0.0, 0.0, zeta[4], zeta[5];
-  return q;
-}
-
 // The scenario as run: the events the options drop are gone, so phases and recoveries are only
 // those of events that happen.
 planning::Scenario effective_scenario(const planning::Scenario& sc, const RunOptions& o) {
@@ -154,7 +148,7 @@ bool ScenarioRunner::step() {
 
 void ScenarioRunner::record_step(const model::PlantSample& y, const msg::StateEstimate& est) {
   const control::ControllerOutput& out = controller_.output();
-  const planning::ZetaReference ref = controller_.plan().trajectory().sample(y.t);
+  const planning::ZetaReference& ref = controller_.reference();  // sampled at t_k = y.t
   StepRecord& r = record_;
   r.seq = y.seq;
   r.t_s = y.t;
@@ -170,7 +164,7 @@ void ScenarioRunner::record_step(const model::PlantSample& y, const msg::StateEs
   r.reference = ref;
   r.theta_ref = out.theta_ref;
   r.phi_ref = out.phi_ref;
-  const model::Pose ee_ref = model::end_effector_pose(vehicle_, q_of_zeta(ref.position));
+  const model::Pose ee_ref = model::end_effector_pose(vehicle_, runtime::q_of_zeta(ref.position));
   r.ee_ref_position = ee_ref.position;
   r.ee_ref_rotation = ee_ref.rotation;
   r.ee_position_error_m = (ee.position - ee_ref.position).norm();

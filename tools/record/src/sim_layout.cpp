@@ -6,6 +6,7 @@
 #include "amsys/model/kinematics.hpp"
 #include "amsys/planning/kinematics.hpp"
 #include "amsys/runtime/convert.hpp"
+#include "amsys/runtime/planner_node.hpp"
 #include "amsys/util/time.hpp"
 
 namespace amsys::record {
@@ -23,12 +24,6 @@ Eigen::Matrix<double, N, 1> vec(const A& a) {
   Eigen::Matrix<double, N, 1> v;
   for (int i = 0; i < N; ++i) v[i] = static_cast<double>(a[static_cast<std::size_t>(i)]);
   return v;
-}
-
-model::Vec8 q_of_zeta(const sim::Vec6& zeta) {
-  model::Vec8 q;
-  q << zeta[0], zeta[1], zeta[2], zeta[3], 0.0, 0.0, zeta[4], zeta[5];
-  return q;
 }
 
 // A part the step has becomes the one carried; a missing one keeps the step before's (counted).
@@ -278,7 +273,7 @@ void SimLayoutWriter::fill_reference(sim::StepRecord& r) const {
     r.reference = plan_.trajectory().sample(r.t_s);
   }
   const model::Pose ee_ref =
-      model::end_effector_pose(options_.vehicle, q_of_zeta(r.reference.position));
+      model::end_effector_pose(options_.vehicle, runtime::q_of_zeta(r.reference.position));
   r.ee_ref_position = ee_ref.position;
   r.ee_ref_rotation = ee_ref.rotation;
   r.ee_position_error_m = (r.ee_position - ee_ref.position).norm();

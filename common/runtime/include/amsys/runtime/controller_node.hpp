@@ -34,6 +34,8 @@ class ControllerService {
 
   const control::Controller& controller() const { return controller_; }
   const control::ControllerOutput& output() const { return controller_.output(); }
+  // The reference the last answer tracked: the plan sampled at its measurement's time.
+  const planning::ZetaReference& reference() const { return reference_; }
   const PlanAssembler& plan() const { return plan_; }
   bool plan_complete() const { return plan_.plan_id() >= plans_needed_; }
   std::uint64_t steps() const { return steps_; }
@@ -45,6 +47,7 @@ class ControllerService {
   PlanAssembler plan_;
   std::uint32_t plans_needed_;
   std::uint64_t status_every_;
+  planning::ZetaReference reference_;
   msg::ActuatorCommand cmd_{};
   msg::ControllerStatus status_{};
   bool answered_any_ = false;

@@ -12,6 +12,10 @@
 
 namespace amsys::runtime {
 
+// The configuration q of ζ = [x y z ψ θ1 θ2] at hover attitude (θ = φ = 0): where the planner's
+// references put the vehicle, the plant's initial state, the reference end-effector pose.
+model::Vec8 q_of_zeta(const planning::Vec6& zeta);
+
 // The arm geometry of the closed-form IK, from the vehicle; throws ConfigError when the vehicle's
 // DH table is not the topology the closed form assumes (checked against the model's FK; see
 // docs/model.md, "3.2 Arm").
