@@ -23,6 +23,7 @@ struct PlantFlags {
   double grace_ms = 20.0;
   double duration_s = 0.0;
   int truth_readers = 0;
+  PlantEffectFlags effects;
 };
 
 void add_plant_flags(CLI::App& app, PlantFlags& f) {
@@ -42,6 +43,7 @@ void add_plant_flags(CLI::App& app, PlantFlags& f) {
   app.add_option("--duration", f.duration_s,
                  "stop after this plant time, s (default: the scenario's; 0 without one: run "
                  "until SIGINT/SIGTERM)");
+  add_plant_effect_flags(app, f.effects);
 }
 
 struct Readers {
@@ -78,7 +80,7 @@ int main(int argc, char** argv) {
   add_plant_flags(app, f);
   return util::run_main(app, argc, argv, o.common, [&]() -> int {
     util::install_shutdown_handlers();
-    const model::VehicleParams vehicle = load_vehicle(o, argv[0]);
+    const model::VehicleParams nominal = load_vehicle(o, argv[0]);
     const auto scenario = load_scenario_if_given(o);
     if (f.substeps < 1) throw UsageError("--substeps must be at least 1");
     if (f.grace_ms < 0) throw UsageError("--grace-ms must not be negative");
@@ -89,9 +91,12 @@ int main(int argc, char** argv) {
     FailsafeOptions fo;
     fo.command_deadline_s = transport::kControlDeadlinePeriods * dt;
     fo.grace_s = f.grace_ms * 1e-3;
-    PlantNode node(
-        vehicle,
-        plant_options(scenario ? &*scenario : nullptr, rate, seed, !f.no_noise, f.substeps), fo);
+    const planning::Scenario* sc = scenario ? &*scenario : nullptr;
+    model::PlantOptions po = plant_options(sc, rate, seed, !f.no_noise, f.substeps);
+    apply_overrides(f.effects.overrides(), po);
+    const model::VehicleParams truth = plant_vehicle(nominal, sc, f.effects.plant_vehicle, seed);
+    PlantNode node(nominal, truth, po, fo);
+    const model::VehicleParams& vehicle = node.vehicle();
     const double duration = f.duration_s > 0 ? f.duration_s : (scenario ? scenario->duration_s : 0);
     PlantLoopOptions lo;
     lo.lockstep = o.lockstep();
@@ -122,6 +127,9 @@ int main(int argc, char** argv) {
     spdlog::info("{} mode, {:.0f} Hz, {} steps{}, noise {}, seed {}", o.mode, rate, lo.steps,
                  lo.steps == 0 ? " (until stopped)" : "",
                  node.plant().options().noise ? "on" : "off", seed);
+    if (const std::string e = describe_plant_effects(po, truth, nominal); !e.empty()) {
+      spdlog::info("not told to the controller: {}", e);
+    }
     loop.publish_state();
     const auto stop = [] { return util::shutdown_requested(); };
     if (lo.lockstep) {

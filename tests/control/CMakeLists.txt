@@ -45,3 +45,23 @@ if(TARGET amsys_sim)
     AMSYS_SIM_BINARY="$<TARGET_FILE:amsys-sim>")
   add_dependencies(test_sim_tool amsys-sim)
 endif()
+
+# The plant's own vehicle and unmodelled dynamics reach the plant only (common/runtime, sim).
+if(TARGET amsys_sim)
+  amsys_add_gtest(test_plant_mismatch LABEL control SOURCES test_plant_mismatch.cpp
+    LIBS amsys_sim TIMEOUT 120)
+  target_compile_definitions(test_plant_mismatch PRIVATE AMSYS_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+endif()
+
+# The fault envelope (common/sim/envelope) and amsys-envelope.
+if(TARGET amsys_sim)
+  amsys_add_gtest(test_envelope LABEL control SOURCES test_envelope.cpp LIBS amsys_sim TIMEOUT 300)
+  target_compile_definitions(test_envelope PRIVATE AMSYS_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+endif()
+if(TARGET amsys-envelope)
+  amsys_add_gtest(test_envelope_tool LABEL control TOOL SOURCES test_envelope_tool.cpp
+    LIBS nlohmann_json::nlohmann_json TIMEOUT 300)
+  target_compile_definitions(test_envelope_tool PRIVATE AMSYS_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+    AMSYS_ENVELOPE="$<TARGET_FILE:amsys-envelope>")
+  add_dependencies(test_envelope_tool amsys-envelope)
+endif()

@@ -9,6 +9,8 @@ amsys_add_gtest(test_model_dynamics LABEL model SOURCES test_dynamics.cpp LIBS a
   TIMEOUT 120)
 amsys_add_gtest(test_model_plant LABEL model SOURCES test_plant.cpp LIBS amsys_model
   TIMEOUT 120)
+amsys_add_gtest(test_model_unmodelled LABEL model SOURCES test_unmodelled.cpp LIBS amsys_model
+  TIMEOUT 60)
 amsys_add_gtest(test_model_no_allocation LABEL model SOURCES test_no_allocation.cpp
   LIBS amsys_model TIMEOUT 60)
 amsys_add_gtest(test_model_tool LABEL model TOOL SOURCES test_model_tool.cpp

@@ -41,6 +41,28 @@ TEST(NoAllocation, PlantStepAndDynamicsEvaluationDoNotAllocate) {
   EXPECT_LT(plant.last().gains.thrust_efficiency[2], 1.0);
 }
 
+TEST(NoAllocation, PlantStepWithLagDelaysAndWrenchesDoesNotAllocate) {
+  PlantOptions o;
+  o.lag = {0.025, 0.05, 0.02};
+  o.sensor_delay_steps = 3;
+  o.command_delay_steps = 2;
+  o.thrust_scale = {0.92, 1.0, 1.0, 1.0};
+  ExternalWrench w;
+  w.start_s = 0.01;
+  w.rise_s = 0.02;
+  w.force_world = Vec3(1.0, 0.0, 0.0);
+  w.torque_body = Vec3(0.0, 0.0, 0.01);
+  o.wrenches = {w, w};
+  PlantCore plant(default_vehicle_params(), o);
+  const Vec6 u = hover_inputs(default_vehicle_params(), false);
+  g_allocations = 0;
+  g_counting = true;
+  for (int k = 0; k < 100; ++k) plant.step(u);
+  g_counting = false;
+  EXPECT_EQ(g_allocations.load(), 0);
+  EXPECT_GT(plant.last().tau_ext.norm(), 0.0);
+}
+
 TEST(NoAllocation, CounterSeesAllocations) {
   g_allocations = 0;
   g_counting = true;

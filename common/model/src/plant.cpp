@@ -1,9 +1,12 @@
 #include "amsys/model/plant.hpp"
 
 #include <cmath>
+#include <numbers>
 #include <stdexcept>
 #include <string>
+#include <utility>
 
+#include "amsys/model/kinematics.hpp"
 #include "amsys/util/time.hpp"
 
 namespace amsys::model {
@@ -17,7 +20,65 @@ Vec8 noise_or(const std::optional<Vec8>& value, const Vec8& fallback) {
   return value.has_value() ? *value : fallback;
 }
 
+bool non_negative(double x) {
+  return std::isfinite(x) && x >= 0.0;
+}
+
+// 1 - cos ramp from 0 to 1 over [0, length].
+double ramp(double t, double length) {
+  if (t >= length) return 1.0;
+  if (t <= 0.0) return 0.0;
+  return 0.5 * (1.0 - std::cos(std::numbers::pi * t / length));
+}
+
+void check_unmodelled(const PlantOptions& o) {
+  if (!non_negative(o.lag.rotor_up_s) || !non_negative(o.lag.rotor_down_s) ||
+      !non_negative(o.lag.servo_s)) {
+    throw std::invalid_argument("plant: actuator lag time constants must be finite, not negative");
+  }
+  constexpr int kMaxDelay = 1000;
+  if (o.sensor_delay_steps < 0 || o.sensor_delay_steps > kMaxDelay || o.command_delay_steps < 0 ||
+      o.command_delay_steps > kMaxDelay) {
+    throw std::invalid_argument("plant: delays must be 0 to 1000 steps");
+  }
+  for (const double s : o.thrust_scale) {
+    if (!(s > 0.0) || !std::isfinite(s))
+      throw std::invalid_argument("plant: thrust scale must be positive");
+  }
+  for (const ExternalWrench& w : o.wrenches) {
+    if (!std::isfinite(w.start_s) || !non_negative(w.rise_s) || !non_negative(w.fall_s) ||
+        std::isnan(w.hold_s) || w.hold_s < 0.0 || !w.force_world.allFinite() ||
+        !w.torque_body.allFinite()) {
+      throw std::invalid_argument(
+          "plant: an external wrench needs finite values and non-negative durations");
+    }
+  }
+}
+
+// One exact step of dy/dt = (u - y) / tau.
+double lag_step(double y, double u, double tau, double dt) {
+  if (!(tau > 0.0)) return u;
+  return y + (u - y) * (1.0 - std::exp(-dt / tau));
+}
+
 }  // namespace
+
+double ExternalWrench::shape(double t_s) const {
+  const double t = t_s - start_s;
+  if (t < 0.0) return 0.0;
+  if (t < rise_s) return ramp(t, rise_s);
+  const double after_hold = t - rise_s - hold_s;  // -inf .. : in the hold while negative
+  if (after_hold < 0.0) return 1.0;
+  if (after_hold < fall_s) return 1.0 - ramp(after_hold, fall_s);
+  return 0.0;
+}
+
+Vec8 wrench_generalized_force(const Vec8& q, const Vec3& force_world, const Vec3& torque_body) {
+  Vec8 tau = Vec8::Zero();
+  tau.head<3>() = force_world;
+  tau.segment<3>(kPsi) = euler_rate_map_body(q).transpose() * torque_body;
+  return tau;
+}
 
 PlantCore::PlantCore(const VehicleParams& params, const PlantOptions& options)
     : params_(params),
@@ -28,6 +89,9 @@ PlantCore::PlantCore(const VehicleParams& params, const PlantOptions& options)
     throw std::invalid_argument("plant: dt must be positive");
   }
   if (options_.substeps < 1) throw std::invalid_argument("plant: substeps must be at least 1");
+  check_unmodelled(options_);
+  command_line_.resize(static_cast<std::size_t>(options_.command_delay_steps));
+  sensor_line_.resize(static_cast<std::size_t>(options_.sensor_delay_steps));
   if (!noise_.std_dev().allFinite() || (noise_.std_dev().array() < 0.0).any() ||
       !noise_.mean().allFinite()) {
     throw std::invalid_argument("plant: noise mean must be finite and std not negative");
@@ -46,6 +110,11 @@ void PlantCore::reset(const Vec8& q0, const Vec8& qd0) {
   release_at_ns_.reset();
   noise_.reseed(options_.seed);
   last_valid_ = hover_inputs(params_, payload_);
+  for (Vec6& u : command_line_) u = last_valid_;
+  command_head_ = 0;
+  sensor_head_ = 0;
+  sensor_primed_ = false;
+  actuator_state_ = clip_to_limits(params_, last_valid_);
   sample_ = PlantSample{};
   sample_.u_commanded = last_valid_;
   sample_.u_clipped = clip_to_limits(params_, last_valid_);
@@ -93,7 +162,41 @@ void PlantCore::measure() {
   sample_.stamp_ns = time_ns_;
   sample_.q_true = q_;
   sample_.qd_true = qd_;
-  sample_.q_measured = options_.noise ? noise_.measure(q_) : q_;
+  Vec8 m = options_.noise ? noise_.measure(q_) : q_;
+  if (!sensor_line_.empty()) {
+    if (!sensor_primed_) {
+      // Before its first N samples have come through, the sensor gives the initial one.
+      for (Vec8& s : sensor_line_) s = m;
+      sensor_primed_ = true;
+    } else {
+      std::swap(m, sensor_line_[sensor_head_]);
+      sensor_head_ = (sensor_head_ + 1) % sensor_line_.size();
+    }
+  }
+  sample_.q_measured = m;
+}
+
+Vec6 PlantCore::actuate(const Vec6& u, double dt) {
+  const ActuatorLag& lag = options_.lag;
+  for (int j = 0; j < 4; ++j) {
+    const double tau = u[j] > actuator_state_[j] ? lag.rotor_up_s : lag.rotor_down_s;
+    actuator_state_[j] = lag_step(actuator_state_[j], u[j], tau, dt);
+  }
+  for (int j = 4; j < 6; ++j) {
+    actuator_state_[j] = lag_step(actuator_state_[j], u[j], lag.servo_s, dt);
+  }
+  return actuator_state_;
+}
+
+Vec8 PlantCore::external_force(const Vec8& q, double t_s) const {
+  Vec3 f = Vec3::Zero();
+  Vec3 m = Vec3::Zero();
+  for (const ExternalWrench& w : options_.wrenches) {
+    const double s = w.shape(t_s);
+    f += s * w.force_world;
+    m += s * w.torque_body;
+  }
+  return wrench_generalized_force(q, f, m);
 }
 
 const PlantSample& PlantCore::step(const Vec6& u_command, double dt) {
@@ -104,8 +207,16 @@ const PlantSample& PlantCore::step(const Vec6& u_command, double dt) {
     ++sample_.rejected_commands;
   }
   sample_.u_commanded = last_valid_;
-  const Vec6 u = clip_to_limits(params_, last_valid_, &sample_.clip_counts);
+  Vec6 given = last_valid_;
+  if (!command_line_.empty()) {  // transport delay: what was given N steps ago acts now
+    std::swap(given, command_line_[command_head_]);
+    command_head_ = (command_head_ + 1) % command_line_.size();
+  }
+  for (int j = 0; j < 4; ++j) given[j] *= options_.thrust_scale[static_cast<std::size_t>(j)];
+  const Vec6 clipped = clip_to_limits(params_, given, &sample_.clip_counts);
+  const Vec6 u = options_.lag.any() ? actuate(clipped, dt) : clipped;
   sample_.u_clipped = u;
+  const bool external = !options_.wrenches.empty();
 
   const std::int64_t start_ns = time_ns_;
   const std::int64_t dt_ns = to_ns(dt);
@@ -116,7 +227,21 @@ const PlantSample& PlantCore::step(const Vec6& u_command, double dt) {
     apply_events(sub_ns);
     // Faults and payload are held over one integration step (zero-order hold, like u).
     const ActuatorGains gains = faults_.gains_at(util::plant_seconds(sub_ns));
-    const Vec8 tau = input_matrix(params_, q_, gains) * u;
+    // The wrench's size is held over one integration step too; its torque's map is not.
+    Vec3 f_ext = Vec3::Zero();
+    Vec3 m_ext = Vec3::Zero();
+    if (external) {
+      for (const ExternalWrench& w : options_.wrenches) {
+        const double s = w.shape(util::plant_seconds(sub_ns));
+        f_ext += s * w.force_world;
+        m_ext += s * w.torque_body;
+      }
+    }
+    auto generalized = [&](const Vec8& q) -> Vec8 {
+      if (!external) return input_matrix(params_, q, gains) * u;
+      return input_matrix(params_, q, gains) * u + wrench_generalized_force(q, f_ext, m_ext);
+    };
+    const Vec8 tau = generalized(q_);
     const bool payload = payload_;
     auto accel = [&](const Vec8& q, const Vec8& qd, const Vec8& tau_q) {
       return forward_dynamics_tau(params_, q, qd, tau_q, payload);
@@ -126,13 +251,13 @@ const PlantSample& PlantCore::step(const Vec6& u_command, double dt) {
     const Vec8 k1a = accel(q_, qd_, tau);
     const Vec8 q2 = q_ + 0.5 * h * k1v, qd2 = qd_ + 0.5 * h * k1a;
     const Vec8 k2v = qd2;
-    const Vec8 k2a = accel(q2, qd2, input_matrix(params_, q2, gains) * u);
+    const Vec8 k2a = accel(q2, qd2, generalized(q2));
     const Vec8 q3 = q_ + 0.5 * h * k2v, qd3 = qd_ + 0.5 * h * k2a;
     const Vec8 k3v = qd3;
-    const Vec8 k3a = accel(q3, qd3, input_matrix(params_, q3, gains) * u);
+    const Vec8 k3a = accel(q3, qd3, generalized(q3));
     const Vec8 q4 = q_ + h * k3v, qd4 = qd_ + h * k3a;
     const Vec8 k4v = qd4;
-    const Vec8 k4a = accel(q4, qd4, input_matrix(params_, q4, gains) * u);
+    const Vec8 k4a = accel(q4, qd4, generalized(q4));
     q_ += (h / 6.0) * (k1v + 2.0 * k2v + 2.0 * k3v + k4v);
     qd_ += (h / 6.0) * (k1a + 2.0 * k2a + 2.0 * k3a + k4a);
   }
@@ -142,6 +267,7 @@ const PlantSample& PlantCore::step(const Vec6& u_command, double dt) {
   sample_.gains = gains_end;
   sample_.u_effective = effective_inputs(u, gains_end);
   sample_.tau = input_matrix(params_, q_, gains_end) * u;
+  sample_.tau_ext = external ? external_force(q_, time()) : Vec8::Zero();
   sample_.payload_attached = payload_;
   ++sample_.seq;
   measure();

@@ -5,6 +5,7 @@
 #include <array>
 #include <cmath>
 #include <cstdio>
+#include <filesystem>
 
 #include "amsys/util/config.hpp"
 #include "amsys/util/errors.hpp"
@@ -140,6 +141,67 @@ ScenarioEvent parse_event(const util::ConfigNode& e, double run_s) {
   return ev;
 }
 
+WrenchSpec parse_wrench(const util::ConfigNode& w, double run_s) {
+  w.only_keys({"start_s", "rise_s", "hold_s", "fall_s", "force", "torque", "note"});
+  WrenchSpec spec;
+  spec.start_s = w.number_in("start_s", 0.0, run_s);
+  spec.rise_s = w.has("rise_s") ? w.non_negative("rise_s") : 0.0;
+  spec.fall_s = w.has("fall_s") ? w.non_negative("fall_s") : 0.0;
+  if (w.has("hold_s")) spec.hold_s = w.non_negative("hold_s");
+  if (!w.has("force") && !w.has("torque")) w.fail("", "give force, torque or both");
+  if (w.has("force")) spec.force = w.fixed_numbers<3>("force");
+  if (w.has("torque")) spec.torque = w.fixed_numbers<3>("torque");
+  return spec;
+}
+
+// The plant block: the true vehicle and the unmodelled dynamics (deploy/scenarios/README.md).
+PlantEffects parse_plant(const util::ConfigNode& p, double run_s) {
+  p.only_keys({"vehicle", "random_vehicle", "rotor_lag_ms", "servo_lag_ms", "sensor_delay_periods",
+               "command_delay_periods", "wrenches"});
+  PlantEffects e;
+  if (p.has("vehicle")) {
+    // Relative to the scenario file's folder.
+    const std::filesystem::path file = p.text("vehicle");
+    e.vehicle = file.is_absolute() || p.file().empty()
+                    ? file.string()
+                    : (std::filesystem::path(p.file()).parent_path() / file).string();
+  }
+  if (p.has("random_vehicle")) {
+    const util::ConfigNode r = p.child("random_vehicle");
+    r.only_keys({"body_mass", "link_mass", "inertia", "thrust_coefficient", "drag_ratio"});
+    const auto spread = [&](const char* key) {
+      return r.has(key) ? r.number_in(key, 0.0, 0.9) : 0.0;
+    };
+    e.random_vehicle = {spread("body_mass"), spread("link_mass"), spread("inertia"),
+                        spread("thrust_coefficient"), spread("drag_ratio")};
+  }
+  if (p.has("rotor_lag_ms")) {
+    const auto lag = p.fixed_numbers<2>("rotor_lag_ms");
+    if (!(lag[0] >= 0 && lag[0] <= 1000 && lag[1] >= 0 && lag[1] <= 1000)) {
+      p.fail("rotor_lag_ms", "expected [up, down], each 0 to 1000 ms");
+    }
+    e.rotor_lag_up_s = lag[0] * 1e-3;
+    e.rotor_lag_down_s = lag[1] * 1e-3;
+  }
+  if (p.has("servo_lag_ms")) e.servo_lag_s = p.number_in("servo_lag_ms", 0.0, 1000.0) * 1e-3;
+  const auto periods = [&](const char* key) {
+    if (!p.has(key)) return 0;
+    const long n = p.integer(key);
+    if (n < 0 || n > 1000) p.fail(key, "must be 0 to 1000 periods");
+    return static_cast<int>(n);
+  };
+  e.sensor_delay_periods = periods("sensor_delay_periods");
+  e.command_delay_periods = periods("command_delay_periods");
+  if (p.has("wrenches")) {
+    const util::ConfigNode list(p.raw()["wrenches"], p.file(), p.key_path("wrenches"));
+    for (const util::ConfigNode& w : list.items()) {
+      if (!w.is_map()) w.fail("", "expected a mapping");
+      e.wrenches.push_back(parse_wrench(w, run_s));
+    }
+  }
+  return e;
+}
+
 }  // namespace
 
 std::optional<int> actuator_index(std::string_view name) {
@@ -156,7 +218,7 @@ std::string actuator_name(int index) {
 
 Scenario parse_scenario(const util::ConfigNode& root) {
   root.only_keys({"name", "description", "duration_s", "control_rate_hz", "seed", "initial_zeta",
-                  "noise", "goals", "events"});
+                  "noise", "plant", "goals", "events"});
   Scenario sc;
   sc.file = root.file();
   sc.name = root.text("name");
@@ -178,6 +240,10 @@ Scenario parse_scenario(const util::ConfigNode& root) {
     sc.noise.stddev = n.has("std") ? n.non_negative("std") : 0.0;
   } else {
     sc.noise.enabled = false;
+  }
+
+  if (root.has("plant")) {
+    sc.plant = parse_plant(root.child("plant"), sc.duration_s);
   }
 
   if (root.has("goals")) {

@@ -2,9 +2,11 @@
 
 #include <algorithm>
 #include <cmath>
+#include <random>
 
 #include "amsys/model/actuators.hpp"
 #include "amsys/model/dynamics.hpp"
+#include "amsys/model/params.hpp"
 #include "amsys/runtime/convert.hpp"
 #include "amsys/runtime/planner_node.hpp"
 #include "amsys/runtime/refusals.hpp"
@@ -83,6 +85,17 @@ model::Vec6 failsafe_command(const model::VehicleParams& nominal, const Failsafe
   return u;
 }
 
+namespace {
+
+// Rotors whose Kf is not the nominal one make that much more or less thrust than asked for.
+model::PlantOptions true_rotors(model::PlantOptions p, const model::VehicleParams& truth,
+                                const model::VehicleParams& nominal) {
+  for (std::size_t j = 0; j < 4; ++j) p.thrust_scale[j] *= truth.kf[j] / nominal.kf[j];
+  return p;
+}
+
+}  // namespace
+
 model::PlantOptions plant_options(const planning::Scenario* scenario, double rate_hz,
                                   std::uint64_t seed, bool noise, int substeps) {
   model::PlantOptions p;
@@ -94,8 +107,88 @@ model::PlantOptions plant_options(const planning::Scenario* scenario, double rat
     p.noise_mean = model::Vec8::Constant(scenario->noise.mean);
     p.noise_std = model::Vec8::Constant(scenario->noise.stddev);
     p.q0 = q_of_zeta(scenario->initial_zeta);
+    const planning::PlantEffects& e = scenario->plant;
+    p.lag.rotor_up_s = e.rotor_lag_up_s;
+    p.lag.rotor_down_s = e.rotor_lag_down_s;
+    p.lag.servo_s = e.servo_lag_s;
+    p.sensor_delay_steps = e.sensor_delay_periods;
+    p.command_delay_steps = e.command_delay_periods;
+    for (const planning::WrenchSpec& w : e.wrenches) {
+      model::ExternalWrench x;
+      x.start_s = w.start_s;
+      x.rise_s = w.rise_s;
+      x.hold_s = w.hold_s;
+      x.fall_s = w.fall_s;
+      x.force_world = model::Vec3(w.force[0], w.force[1], w.force[2]);
+      x.torque_body = model::Vec3(w.torque[0], w.torque[1], w.torque[2]);
+      p.wrenches.push_back(x);
+    }
   }
   return p;
+}
+
+void apply_overrides(const PlantEffectOverrides& o, model::PlantOptions& p) {
+  if (o.rotor_lag_ms) {
+    p.lag.rotor_up_s = (*o.rotor_lag_ms)[0] * 1e-3;
+    p.lag.rotor_down_s = (*o.rotor_lag_ms)[1] * 1e-3;
+  }
+  if (o.loop_delay_periods) {
+    const int n = *o.loop_delay_periods;
+    const int s = p.sensor_delay_steps, c = p.command_delay_steps;
+    const int sensing = s + c > 0 ? static_cast<int>(std::lround(double(n) * s / (s + c))) : n / 2;
+    p.sensor_delay_steps = sensing;
+    p.command_delay_steps = n - sensing;
+  }
+}
+
+namespace {
+
+// Uniform in [0, 1) from the top 53 bits: the same on every standard library.
+double unit_draw(std::mt19937_64& rng) {
+  return static_cast<double>(rng() >> 11) * 0x1.0p-53;
+}
+
+}  // namespace
+
+model::VehicleParams perturbed_vehicle(const model::VehicleParams& base,
+                                       const planning::VehicleSpread& spread, std::uint64_t seed) {
+  // Its own stream: the vehicle drawn for a seed does not depend on the noise drawn with it.
+  std::mt19937_64 rng(seed ^ 0x76656869636c6500ULL);
+  const auto factor = [&](double half_width) {
+    const double r = unit_draw(rng);  // drawn even at 0, so each entry keeps its place
+    return 1.0 + half_width * (2.0 * r - 1.0);
+  };
+  model::VehicleParams v = base;
+  v.body_mass *= factor(spread.body_mass);
+  v.link1_mass *= factor(spread.link_mass);
+  v.link2_mass *= factor(spread.link_mass);
+  v.body_inertia *= factor(spread.inertia);
+  v.link1_inertia *= factor(spread.inertia);
+  v.link2_inertia *= factor(spread.inertia);
+  for (std::size_t j = 0; j < 4; ++j) {
+    const double kf = factor(spread.thrust_coefficient);
+    const double ratio = factor(spread.drag_ratio);
+    v.kf[j] *= kf;
+    v.km[j] *= kf * ratio;
+  }
+  v.source = base.source + " (drawn for seed " + std::to_string(seed) + ")";
+  model::finalize_vehicle_params(v);
+  return v;
+}
+
+model::VehicleParams plant_vehicle(const model::VehicleParams& nominal,
+                                   const planning::Scenario* scenario, const std::string& file,
+                                   std::uint64_t seed) {
+  model::VehicleParams base = nominal;
+  if (!file.empty()) {
+    base = model::load_vehicle_params(file);
+  } else if (scenario != nullptr && !scenario->plant.vehicle.empty()) {
+    base = model::load_vehicle_params(scenario->plant.vehicle);
+  }
+  if (scenario != nullptr && scenario->plant.random_vehicle.any()) {
+    return perturbed_vehicle(base, scenario->plant.random_vehicle, seed);
+  }
+  return base;
 }
 
 bool command_valid(const model::VehicleParams& params, const model::Vec6& u) {
@@ -107,8 +200,15 @@ bool command_valid(const model::VehicleParams& params, const model::Vec6& u) {
 
 PlantNode::PlantNode(const model::VehicleParams& params, const model::PlantOptions& plant,
                      const FailsafeOptions& failsafe)
-    : params_(params), plant_(params, plant), options_(failsafe) {
-  last_valid_ = model::hover_inputs(params, plant.payload_attached);
+    : PlantNode(params, params, plant, failsafe) {}
+
+PlantNode::PlantNode(const model::VehicleParams& nominal, const model::VehicleParams& truth,
+                     const model::PlantOptions& plant, const FailsafeOptions& failsafe)
+    : params_(truth),
+      nominal_(nominal),
+      plant_(truth, true_rotors(plant, truth, nominal)),
+      options_(failsafe) {
+  last_valid_ = model::hover_inputs(params_, plant.payload_attached);
   applied_ = last_valid_;
   u_filtered_ = last_valid_;
   pending_clears_.reserve(64);
@@ -219,7 +319,7 @@ const model::PlantSample& PlantNode::step(double now_s, bool use_failsafe) {
       if (mode_ == msg::FailsafeState::holding &&
           age >= options_.command_deadline_s + options_.grace_s) {
         mode_ = msg::FailsafeState::safe_descent;
-        failsafe_state_ = failsafe_start(params_, options_, plant_.last().q_true, u_filtered_);
+        failsafe_state_ = failsafe_start(nominal_, options_, plant_.last().q_true, u_filtered_);
         ++failsafe_entries_;
       }
     } else if (mode_ != msg::FailsafeState::normal) {
@@ -232,7 +332,7 @@ const model::PlantSample& PlantNode::step(double now_s, bool use_failsafe) {
   if (mode_ == msg::FailsafeState::holding) {
     u = hold_u_;
   } else if (mode_ == msg::FailsafeState::safe_descent) {
-    failsafe_u_ = failsafe_command(params_, options_, plant_.last().q_true, plant_.last().qd_true,
+    failsafe_u_ = failsafe_command(nominal_, options_, plant_.last().q_true, plant_.last().qd_true,
                                    plant_.options().dt, failsafe_state_);
     u = failsafe_u_;
   } else if (resume_started_s_ >= 0.0) {

@@ -1,5 +1,7 @@
 #include "amsys/runtime/service_options.hpp"
 
+#include <cstdio>
+#include <sstream>
 #include <thread>
 
 #include "amsys/util/errors.hpp"
@@ -37,6 +39,64 @@ void add_service_options(CLI::App& app, ServiceOptions& o, bool scenario, bool v
     app.add_option("--profile", o.profile, "controller profile: paper, paper-stable or tuned")
         ->capture_default_str();
   }
+}
+
+void add_plant_effect_flags(CLI::App& app, PlantEffectFlags& f) {
+  app.add_option("--plant-vehicle", f.plant_vehicle,
+                 "the plant's own vehicle file, apart from --vehicle (the nominal model the "
+                 "estimator and controller are given); default: the scenario's plant.vehicle, "
+                 "else --vehicle")
+      ->check(CLI::ExistingFile);
+  app.add_option("--rotor-lag", f.rotor_lag,
+                 "first-order rotor thrust lag UP_MS,DOWN_MS (e.g. 25,50); overrides the "
+                 "scenario's plant.rotor_lag_ms; 0,0: none");
+  app.add_option("--loop-delay", f.loop_delay,
+                 "periods of delay in the loop, split between the measurement and the command as "
+                 "the scenario's plant block splits them (else half each, the odd one on the "
+                 "command); overrides the scenario's")
+      ->check(CLI::Range(0, 1000));
+}
+
+PlantEffectOverrides PlantEffectFlags::overrides() const {
+  PlantEffectOverrides o;
+  o.loop_delay_periods = loop_delay;
+  if (!rotor_lag.empty()) {
+    double up = 0, down = 0;
+    char rest = 0;
+    if (std::sscanf(rotor_lag.c_str(), "%lf,%lf%c", &up, &down, &rest) != 2 || !(up >= 0) ||
+        !(down >= 0) || up > 1000 || down > 1000) {
+      throw UsageError("--rotor-lag '" + rotor_lag +
+                       "': expected UP_MS,DOWN_MS, each 0 to 1000 (e.g. 25,50)");
+    }
+    o.rotor_lag_ms = std::array<double, 2>{up, down};
+  }
+  return o;
+}
+
+std::string describe_plant_effects(const model::PlantOptions& p, const model::VehicleParams& truth,
+                                   const model::VehicleParams& nominal) {
+  std::ostringstream out;
+  const char* sep = "";
+  if (truth.source != nominal.source) {
+    out << sep << "plant vehicle " << truth.source;
+    sep = ", ";
+  }
+  if (p.lag.rotor_up_s > 0 || p.lag.rotor_down_s > 0) {
+    out << sep << "rotor lag " << p.lag.rotor_up_s * 1e3 << "/" << p.lag.rotor_down_s * 1e3
+        << " ms";
+    sep = ", ";
+  }
+  if (p.lag.servo_s > 0) {
+    out << sep << "servo lag " << p.lag.servo_s * 1e3 << " ms";
+    sep = ", ";
+  }
+  if (p.sensor_delay_steps > 0 || p.command_delay_steps > 0) {
+    out << sep << "delay " << p.sensor_delay_steps << "+" << p.command_delay_steps
+        << " periods (measurement+command)";
+    sep = ", ";
+  }
+  if (!p.wrenches.empty()) out << sep << p.wrenches.size() << " external wrench(es)";
+  return out.str();
 }
 
 model::VehicleParams load_vehicle(const ServiceOptions& o, const char* argv0) {

@@ -40,6 +40,14 @@ std::shared_ptr<const control::ControllerDesign> design_for(
   return std::make_shared<const control::ControllerDesign>(profile, vehicle);
 }
 
+model::PlantOptions plant_options_for(const planning::Scenario& scenario, const RunOptions& options,
+                                      std::uint64_t seed) {
+  model::PlantOptions p = runtime::plant_options(&scenario, scenario.control_rate_hz, seed,
+                                                 options.noise, options.plant_substeps);
+  runtime::apply_overrides(options.plant_overrides, p);
+  return p;
+}
+
 }  // namespace
 
 Vec6 ScenarioRunner::controller_u_min() {
@@ -59,10 +67,8 @@ ScenarioRunner::ScenarioRunner(const planning::Scenario& scenario,
       seed_(options.seed.value_or(scenario.seed)),
       design_(design_for(scenario, vehicle, profile)),
       planner_(vehicle, scenario.initial_zeta),
-      plant_(vehicle,
-             runtime::plant_options(&scenario, scenario.control_rate_hz, seed_, options.noise,
-                                    options.plant_substeps),
-             runtime::FailsafeOptions{}),
+      plant_(vehicle, runtime::plant_vehicle(vehicle, &scenario, options.plant_vehicle, seed_),
+             plant_options_for(scenario, options, seed_), runtime::FailsafeOptions{}),
       estimator_(design_, true),
       controller_(design_, 1 + static_cast<std::uint32_t>(scenario.goals.size())),
       metrics_(scenario_, controller_u_min(), controller_u_max()) {
@@ -154,7 +160,7 @@ void ScenarioRunner::record_step(const model::PlantSample& y, const msg::StateEs
   r.t_s = y.t;
   r.q = y.q_true;
   r.qd = y.qd_true;
-  const model::Pose ee = model::end_effector_pose(vehicle_, y.q_true);
+  const model::Pose ee = model::end_effector_pose(plant_.vehicle(), y.q_true);  // the real arm
   r.ee_position = ee.position;
   r.ee_rotation = ee.rotation;
   r.payload_kg = y.payload_attached ? plant_.plant().payload_mass() : 0.0;

@@ -10,6 +10,7 @@
 #include "amsys/control/profile.hpp"
 #include "amsys/model/params.hpp"
 #include "amsys/planning/scenario.hpp"
+#include "amsys/runtime/service_options.hpp"
 #include "amsys/sim/runner.hpp"
 #include "amsys/util/cli.hpp"
 #include "amsys/util/errors.hpp"
@@ -62,6 +63,8 @@ int main(int argc, char** argv) {
       ->capture_default_str()
       ->check(CLI::Range(1, 1000));
   app.add_flag("--quiet", quiet, "no progress bar");
+  runtime::PlantEffectFlags effects;
+  runtime::add_plant_effect_flags(app, effects);
   util::add_log_option(app, common);
 
   return util::run_main(app, argc, argv, common, [&]() -> int {
@@ -85,6 +88,8 @@ int main(int argc, char** argv) {
     options.faults = !no_faults;
     options.payload = !no_payload;
     options.plant_substeps = substeps;
+    options.plant_vehicle = effects.plant_vehicle;
+    options.plant_overrides = effects.overrides();
     options.out_dir = out_dir;
     options.csv_decimation = decimate;
     if (!quiet && isatty(STDERR_FILENO)) options.progress = draw_progress;
@@ -92,6 +97,11 @@ int main(int argc, char** argv) {
     sim::ScenarioRunner runner(scenario, vehicle, profile, options);
     runner.run_info()["controller_file"] = controller_file;
     runner.run_info()["vehicle_file"] = vehicle_file.empty() ? "built-in" : vehicle_file;
+    const std::string told_not = runtime::describe_plant_effects(
+        runner.plant().options(), runner.plant_node().vehicle(), vehicle);
+    runner.run_info()["plant_effects"] = told_not.empty() ? "none" : told_not;
+    if (!told_not.empty())
+      std::fprintf(stderr, "not told to the controller: %s\n", told_not.c_str());
     const sim::Metrics m = runner.run();
     std::printf(
         "%s: %s, profile %s, seed %llu: %s; EE error RMS %.2f mm, max %.2f mm; "

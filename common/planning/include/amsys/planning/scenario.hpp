@@ -1,5 +1,6 @@
 #pragma once
 
+#include <array>
 #include <cstdint>
 #include <limits>
 #include <optional>
@@ -51,6 +52,44 @@ struct NoiseSpec {
   double stddev = 5e-3;
 };
 
+// How the plant's vehicle is drawn around its base parameters, per seed: each factor uniform in
+// [1 - x, 1 + x] (0: exact). Relative half-widths.
+struct VehicleSpread {
+  double body_mass = 0.0;
+  double link_mass = 0.0;           // both links, one factor each
+  double inertia = 0.0;             // body and link inertias, one factor each
+  double thrust_coefficient = 0.0;  // Kf, one factor per rotor
+  double drag_ratio = 0.0;          // Km / Kf, one factor per rotor
+  bool any() const {
+    return body_mass > 0 || link_mass > 0 || inertia > 0 || thrust_coefficient > 0 ||
+           drag_ratio > 0;
+  }
+};
+
+// An external force (world frame, N) and torque (body axes, N m) on the body, with its time
+// profile: start, 1 - cos rise, hold, 1 - cos fall (a step: rise 0, hold unset).
+struct WrenchSpec {
+  double start_s = 0.0;
+  double rise_s = 0.0;
+  double hold_s = std::numeric_limits<double>::infinity();
+  double fall_s = 0.0;
+  std::array<double, 3> force{};
+  std::array<double, 3> torque{};
+};
+
+// What the plant does that the controller and the estimator are not told (docs/model.md §16):
+// all off by default.
+struct PlantEffects {
+  std::string vehicle;            // the plant's own vehicle file (resolved); empty: the nominal one
+  VehicleSpread random_vehicle;   // drawn per seed around the plant's vehicle
+  double rotor_lag_up_s = 0.0;    // first-order lag of rotor thrust while rising
+  double rotor_lag_down_s = 0.0;  // ... while falling
+  double servo_lag_s = 0.0;
+  int sensor_delay_periods = 0;   // the measurement is this many periods old
+  int command_delay_periods = 0;  // a command acts this many periods after it arrives
+  std::vector<WrenchSpec> wrenches;
+};
+
 struct Scenario {
   std::string name;
   std::string description;
@@ -60,6 +99,7 @@ struct Scenario {
   std::uint64_t seed = 1;
   Vec6 initial_zeta = Vec6::Zero();  // hover, θ = φ = 0, q̇ = 0
   NoiseSpec noise;
+  PlantEffects plant;
   std::vector<TaskGoal> goals;        // non-decreasing start times
   std::vector<ScenarioEvent> events;  // sorted by time, file order kept for equal times
 

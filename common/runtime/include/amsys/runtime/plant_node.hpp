@@ -70,6 +70,27 @@ model::Vec6 failsafe_command(const model::VehicleParams& nominal, const Failsafe
 model::PlantOptions plant_options(const planning::Scenario* scenario, double rate_hz,
                                   std::uint64_t seed, bool noise, int substeps);
 
+// The plant's own ("true") vehicle, apart from the nominal model the estimator and the
+// controller are given (docs/model.md §16.4): `file` when given (--plant-vehicle), else the
+// scenario's plant.vehicle, else `nominal`; then, when the scenario's plant.random_vehicle asks,
+// drawn around it for `seed`.
+model::VehicleParams plant_vehicle(const model::VehicleParams& nominal,
+                                   const planning::Scenario* scenario, const std::string& file,
+                                   std::uint64_t seed);
+// `base` with each spread factor drawn uniformly in [1 - x, 1 + x] from `seed` (reproducible: its
+// own generator, the same draw on every machine).
+model::VehicleParams perturbed_vehicle(const model::VehicleParams& base,
+                                       const planning::VehicleSpread& spread, std::uint64_t seed);
+
+// What the flags of amsys-plant and amsys-sim change in the scenario's plant block: rotor lag
+// [up, down] in ms, and a loop delay of N periods split between sensing and actuation in the
+// scenario's proportion (half each, the rest on actuation, when the scenario has none).
+struct PlantEffectOverrides {
+  std::optional<std::array<double, 2>> rotor_lag_ms;
+  std::optional<int> loop_delay_periods;
+};
+void apply_overrides(const PlantEffectOverrides& o, model::PlantOptions& p);
+
 // A command is valid when every entry is finite and inside the physical limits of the vehicle.
 bool command_valid(const model::VehicleParams& params, const model::Vec6& u);
 
@@ -77,6 +98,9 @@ class PlantNode {
  public:
   PlantNode(const model::VehicleParams& params, const model::PlantOptions& plant,
             const FailsafeOptions& failsafe);
+  // The plant simulates `truth`; its firmware (failsafe) knows `nominal` only.
+  PlantNode(const model::VehicleParams& nominal, const model::VehicleParams& truth,
+            const model::PlantOptions& plant, const FailsafeOptions& failsafe);
 
   // A command from the controller, as of `now_s` on the clock step() is given (the plant
   // service passes plant time: in realtime the stamp of the measurement the command answers).
@@ -117,7 +141,8 @@ class PlantNode {
   // before the first step): the plant then publishes its fault state at once.
   bool state_changed() const { return changed_; }
   const model::Vec6& applied_command() const { return applied_; }
-  const model::VehicleParams& vehicle() const { return params_; }
+  const model::VehicleParams& vehicle() const { return params_; }  // the plant's own
+  const model::VehicleParams& nominal() const { return nominal_; }
   const FailsafeOptions& failsafe_options() const { return options_; }
 
   // The plant's fault state as published (applied gains, payload, failsafe, counters).
@@ -126,7 +151,8 @@ class PlantNode {
  private:
   void apply_due_events();
 
-  model::VehicleParams params_;
+  model::VehicleParams params_;   // the plant's own vehicle
+  model::VehicleParams nominal_;  // what the firmware's failsafe knows
   model::PlantCore plant_;
   FailsafeOptions options_;
   model::Vec6 last_valid_;

@@ -8,6 +8,7 @@
 #include "amsys/control/profile.hpp"
 #include "amsys/model/params.hpp"
 #include "amsys/planning/scenario.hpp"
+#include "amsys/runtime/plant_node.hpp"
 #include "amsys/util/cli.hpp"
 
 namespace amsys::runtime {
@@ -32,6 +33,20 @@ void add_service_options(CLI::App& app, ServiceOptions& o, bool scenario, bool v
 model::VehicleParams load_vehicle(const ServiceOptions& o, const char* argv0);
 control::ControllerProfile load_profile(const ServiceOptions& o, const char* argv0);
 std::optional<planning::Scenario> load_scenario_if_given(const ServiceOptions& o);
+
+// The plant's own vehicle and unmodelled dynamics as flags (amsys-plant and amsys-sim): they
+// override the scenario's plant block (deploy/scenarios/README.md, "Plant").
+struct PlantEffectFlags {
+  std::string plant_vehicle;      // --plant-vehicle FILE
+  std::string rotor_lag;          // --rotor-lag UP_MS,DOWN_MS
+  std::optional<int> loop_delay;  // --loop-delay N
+  // Throws UsageError naming the flag when --rotor-lag is not two numbers 0..1000.
+  PlantEffectOverrides overrides() const;
+};
+void add_plant_effect_flags(CLI::App& app, PlantEffectFlags& f);
+// One line for the log: what the plant does that the controller is not told ("" when nothing).
+std::string describe_plant_effects(const model::PlantOptions& p, const model::VehicleParams& truth,
+                                   const model::VehicleParams& nominal);
 
 // Applies --cpu and --rt-priority to the calling thread; call it before the participant is
 // created so the DDS threads inherit both. A refused SCHED_FIFO is logged as a warning (normal

@@ -28,8 +28,11 @@ struct RunOptions {
   bool faults = true;                 // false: drop fault and fault_clear events (payload stays)
   bool payload = true;                // false: drop payload events
   int plant_substeps = 1;             // RK4 steps per control period
-  std::string out_dir;                // empty: no CSV files
-  int csv_decimation = 10;            // one CSV row every N steps (metrics use every step)
+  std::string plant_vehicle;          // the plant's own vehicle file (else the scenario's, else
+                                      // the nominal one the controller is given)
+  runtime::PlantEffectOverrides plant_overrides;  // --rotor-lag, --loop-delay
+  std::string out_dir;                            // empty: no CSV files
+  int csv_decimation = 10;  // one CSV row every N steps (metrics use every step)
   // Called about every 1 % of the run with the fraction done (0…1).
   std::function<void(double)> progress;
 };

@@ -1,0 +1,36 @@
+# Held out from the tuning (docs/control.md, "Held-out scenarios"): the tuned gains were chosen on
+# deploy/scenarios/paper.yaml only; this scenario varies two faults with the same onset.
+# Format: deploy/scenarios/README.md. All times are plant time in seconds.
+name: simultaneous-faults
+description: >-
+  Hover, then rotor 1 to 80 % and servo 1 to 75 % at the same instant (20 s), rotor 3 to 75 % and servo 2 to 75 % at the same instant (35 s), with the payload held.
+duration_s: 50
+control_rate_hz: 1000
+seed: 11
+initial_zeta: [0, 0, 1, 0, 0, 0]
+noise:
+  mean: 1.0e-3
+  std: 5.0e-3
+goals:
+  # the paper move: zeta = [0.3, 0.2, 1.2, 0.3, 0.3, -0.3]
+  - start_s: 5
+    duration_s: 6
+    position: [0.32372018749440606, 0.2733190823114312, 0.9362262746429817]
+    rotation:
+      - [0.19888960648378226, -0.9384762350439729, -0.2823212366975176]
+      - [0.3570439716173665, -0.1988896064837822, 0.9126678074548391]
+      - [-0.9126678074548391, -0.28232123669751763, 0.29552020666133955]
+  # back: zeta = [0, 0, 1, 0, 0, 0]
+  - start_s: 42
+    duration_s: 6
+    position: [0.0, 0.0, 0.72]
+    rotation:
+      - [0.0, -1.0, 6.123233995736766e-17]
+      - [0.0, 6.123233995736766e-17, 1.0]
+      - [-1.0, 0.0, 0.0]
+events:
+  {at_s: 12, type: payload_attach, mass_kg: 0.150}
+  {at_s: 20, type: fault, actuator: rotor1, loss: 0.20}
+  {at_s: 20, type: fault, actuator: joint1, loss: 0.25}
+  {at_s: 35, type: fault, actuator: rotor3, loss: 0.25}
+  {at_s: 35, type: fault, actuator: joint2, loss: 0.25}
