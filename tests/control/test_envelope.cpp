@@ -68,13 +68,13 @@ TEST(Envelope, RaisedArmNeedsJointTorqueAndMovesTheRotorBoundary) {
 
 TEST(Envelope, CiSizedSweepRunsEveryPointAndJudgesThem) {
   planning::Scenario base = planning::load_scenario(kRoot + "/deploy/scenarios/envelope.yaml");
-  base.duration_s = 8.0;
+  base.duration_s = 12.0;
   const control::ControllerProfile profile =
       control::load_controller_profile(kRoot + "/deploy/config/controller.yaml", "tuned");
   sim::EnvelopeAxes axes;
   axes.losses = {0.0, 0.2, 0.75};  // none, tolerated, beyond any hover trim within 6 N
   axes.actuators = {0};
-  axes.onsets_s = {5.5};
+  axes.onsets_s = {9.0};
   axes.vehicles = {""};
   axes.seeds = {1};
   std::size_t calls = 0;

@@ -40,7 +40,7 @@ TEST(EnvelopeTool, SmallSweepWritesEveryPointTheBoundaryAndThePlot) {
   const fs::path out = fs::temp_directory_path() / ("amsys_envelope_" + std::to_string(getpid()));
   fs::remove_all(out);
   const Result r = run("--out " + out.string() +
-                       " --losses 0,0.3 --actuators rotor2,joint2 --onsets 6 --seeds 1,2"
+                       " --losses 0,0.3 --actuators rotor2,joint2 --onsets 10 --seeds 1,2"
                        " --plant-vehicles nominal," +
                        kRoot + "/deploy/config/vehicles/worn-rotors.yaml");
   ASSERT_EQ(r.status, 0) << r.output;

@@ -4,6 +4,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <filesystem>
 #include <fstream>
 #include <string>
 
@@ -187,4 +188,29 @@ TEST(PlantMismatch, BadPlantBlockIsRefusedWithTheKeyNamed) {
   refused("  wind: 3\n", "wind");
   refused("  wrenches:\n    - {start_s: 1}\n", "plant.wrenches");
   refused("  random_vehicle: {body_mass: 2}\n", "plant.random_vehicle.body_mass");
+}
+
+TEST(PlantMismatch, ShippedHeldOutScenariosAndVehiclesLoad) {
+  std::size_t scenarios = 0;
+  for (const auto& e : std::filesystem::directory_iterator(kRoot + "/deploy/scenarios/held-out")) {
+    const planning::Scenario sc = planning::load_scenario(e.path().string());
+    EXPECT_FALSE(sc.goals.empty()) << e.path();
+    EXPECT_TRUE(sc.noise.enabled) << e.path();
+    ++scenarios;
+  }
+  EXPECT_GE(scenarios, 6u);
+  const planning::Scenario wind =
+      planning::load_scenario(kRoot + "/deploy/scenarios/held-out/wind-gust.yaml");
+  EXPECT_EQ(wind.plant.wrenches.size(), 3u);
+  std::size_t vehicles = 0;
+  const model::VehicleParams nom = nominal();
+  for (const auto& e : std::filesystem::directory_iterator(kRoot + "/deploy/config/vehicles")) {
+    const model::VehicleParams v = model::load_vehicle_params(e.path().string());
+    // Each differs from the nominal vehicle somewhere the model uses.
+    const bool differs = v.body_mass != nom.body_mass || v.link1_mass != nom.link1_mass ||
+                         v.body_inertia != nom.body_inertia || v.kf != nom.kf || v.km != nom.km;
+    EXPECT_TRUE(differs) << e.path();
+    ++vehicles;
+  }
+  EXPECT_EQ(vehicles, 5u);
 }

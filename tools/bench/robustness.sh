@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # Runs amsys-sim on a set of scenarios with fixed gains and prints one Markdown table of outcomes:
 # divergence, limit violations, end-effector RMS and max, the slowest return within 1 cm after an
-# event. Two runs at a time (one per core). Extra arguments go to every amsys-sim run, so the same
+# event. "holds": no divergence, no limit violation, back within 1 cm within 2 s of every event. Two runs at a time (one per core). Extra arguments go to every amsys-sim run, so the same
 # table can be made with unmodelled dynamics, e.g. --rotor-lag 25,50 --loop-delay 5.
 #   tools/bench/robustness.sh [--profile NAME] [--out DIR] [--build DIR] [SCENARIO ...] [-- SIM ARGS]
 #   (default scenarios: deploy/scenarios/paper.yaml and deploy/scenarios/held-out/*.yaml)
@@ -60,10 +60,15 @@ for f in sys.argv[2:]:
         continue
     m = json.load(open(path))
     o = m["overall"]
-    outcome = f"DIVERGED at {m['diverged_at_s']:.2f} s" if m["diverged"] else "holds"
     back = [r["under_1cm_s"] for r in m.get("recovery", [])]
     never = [r["event"] for r in m.get("recovery", []) if r["under_1cm_s"] is None]
     slow = "never after " + ", ".join(never) if never else (f"{max(back):.2f} s" if back else "-")
+    if m["diverged"]:
+        outcome = f"DIVERGED at {m['diverged_at_s']:.2f} s"
+    elif m["limit_violation_steps"] > 0 or never or (back and max(back) > 2.0):
+        outcome = "stays up, fails the criteria"
+    else:
+        outcome = "holds"
     print(f"| {name} | {outcome} | {m['limit_violation_steps']} | "
           f"{o['ee_position_rms_m'] * 1e3:.2f} mm | {o['ee_position_max_m'] * 1e2:.2f} cm | {slow} |")
 EOF

@@ -2,7 +2,8 @@
 """amsys-envelope-plot ENVELOPE_JSON PNG: draws what amsys-envelope measured.
 
 One panel per actuator: fault size across, one row per (onset, plant vehicle); a cell is green when
-every seed of it holds, red when none does, in between by the fraction. Vertical lines: the largest
+every seed of it holds, red when none does, in between by the fraction; × marks a cell where some
+seed diverged (red without ×: the loop stayed up but missed the recovery criterion). Vertical lines: the largest
 loss for which a hover trim exists within the controller's limits, with the payload (solid) and
 without (dotted), and within the physical limits with the payload (dashed). Exit 0 ok, 2 bad input.
 """
@@ -59,6 +60,9 @@ def main(argv):
                        and (p["onset_s"], p["vehicle"]) == key]
                 if sel:
                     grid[r][c] = sum(1 for p in sel if p["holds"]) / len(sel)
+                    if any(p["diverged"] for p in sel):
+                        ax.text(100 * loss, r, "×", ha="center", va="center", fontsize=11,
+                                color="white", zorder=3)
         extent = [100 * (losses[0] - step / 2), 100 * (losses[-1] + step / 2), len(rows) - 0.5, -0.5]
         ax.imshow(grid, cmap=cmap, vmin=0, vmax=1, aspect="auto", extent=extent,
                   interpolation="nearest")
@@ -87,7 +91,8 @@ def main(argv):
     run = env.get("run", {})
     fig.suptitle(f"Passive fault tolerance: profile {run.get('profile', '?')}, "
                  f"{run.get('runs', len(points))} runs; green: every seed holds (no divergence, "
-                 f"no limit violation, EE back within 1 cm in {run.get('recover_within_s', 2):g} s)",
+                 f"no limit violation, EE back within 1 cm in {run.get('recover_within_s', 2):g} s); "
+                 f"×: diverged",
                  fontsize=10)
     fig.tight_layout()
     try:

@@ -29,6 +29,6 @@ goals:
       - [0.0, 6.123233995736766e-17, 1.0]
       - [-1.0, 0.0, 0.0]
 events:
-  {at_s: 15, type: fault, actuator: rotor1, loss: 0.0, drag_ratio_gain: 2.0}
-  {at_s: 25, type: fault, actuator: rotor2, loss: 0.20, drag_ratio_gain: 1.5}
-  {at_s: 35, type: fault, actuator: rotor4, loss: 0.0, drag_ratio_gain: 0.5}
+  - {at_s: 15, type: fault, actuator: rotor1, loss: 0.0, drag_ratio_gain: 2.0}
+  - {at_s: 25, type: fault, actuator: rotor2, loss: 0.20, drag_ratio_gain: 1.5}
+  - {at_s: 35, type: fault, actuator: rotor4, loss: 0.0, drag_ratio_gain: 0.5}

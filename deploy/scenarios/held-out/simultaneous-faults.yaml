@@ -29,8 +29,8 @@ goals:
       - [0.0, 6.123233995736766e-17, 1.0]
       - [-1.0, 0.0, 0.0]
 events:
-  {at_s: 12, type: payload_attach, mass_kg: 0.150}
-  {at_s: 20, type: fault, actuator: rotor1, loss: 0.20}
-  {at_s: 20, type: fault, actuator: joint1, loss: 0.25}
-  {at_s: 35, type: fault, actuator: rotor3, loss: 0.25}
-  {at_s: 35, type: fault, actuator: joint2, loss: 0.25}
+  - {at_s: 12, type: payload_attach, mass_kg: 0.150}
+  - {at_s: 20, type: fault, actuator: rotor1, loss: 0.20}
+  - {at_s: 20, type: fault, actuator: joint1, loss: 0.25}
+  - {at_s: 35, type: fault, actuator: rotor3, loss: 0.25}
+  - {at_s: 35, type: fault, actuator: joint2, loss: 0.25}

@@ -34,4 +34,4 @@ goals:
       - [0.0, 6.123233995736766e-17, 1.0]
       - [-1.0, 0.0, 0.0]
 events:
-  {at_s: 30, type: fault, actuator: rotor1, loss: 0.20}
+  - {at_s: 30, type: fault, actuator: rotor1, loss: 0.20}

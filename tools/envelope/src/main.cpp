@@ -30,7 +30,7 @@ namespace {
 
 struct Flags {
   std::string out, scenario, vehicle, profile = "tuned", losses = "0,0.1,0.2,0.3,0.4,0.5,0.6";
-  std::string actuators = "rotor1,rotor2,rotor3,rotor4,joint1,joint2", onsets = "3,6";
+  std::string actuators = "rotor1,rotor2,rotor3,rotor4,joint1,joint2", onsets = "4.5,10";
   std::string plant_vehicles, seeds = "1,2";
   unsigned jobs = 0;
   double recover_within_s = 2.0;
