@@ -65,3 +65,5 @@ if(TARGET amsys-envelope)
     AMSYS_ENVELOPE="$<TARGET_FILE:amsys-envelope>")
   add_dependencies(test_envelope_tool amsys-envelope)
 endif()
+amsys_add_gtest(test_control_margins LABEL control SOURCES test_control_margins.cpp
+  LIBS amsys_control TIMEOUT 60)

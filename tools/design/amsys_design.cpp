@@ -2,6 +2,7 @@
 // parameters, Ω, Ψ, the unconstrained MPC gain, the LQR gain of the β-shifted model and the
 // nominal closed-loop eigenvalues; plus the DOb-closed axis loops and the x-θ / y-φ cascades at
 // hover on the nominal vehicle, and the Kalman filter's error poles.
+#include <cmath>
 #include <complex>
 #include <cstdio>
 #include <filesystem>
@@ -93,6 +94,20 @@ json estimator_json(const estimation::EstimatorConfig& ec) {
   return est;
 }
 
+// Infinite margins (no crossover) as null.
+json finite_or_null(double x) {
+  return std::isfinite(x) ? json(x) : json(nullptr);
+}
+
+json margins_json(const control::LoopMargins& m, double period_s) {
+  return {{"gain_margin_db", finite_or_null(m.gain_margin_db)},
+          {"phase_crossover_rad_s", finite_or_null(m.phase_crossover_rad_s)},
+          {"phase_margin_deg", finite_or_null(m.phase_margin_deg)},
+          {"gain_crossover_rad_s", finite_or_null(m.gain_crossover_rad_s)},
+          {"delay_margin_s", finite_or_null(m.delay_margin_s)},
+          {"delay_margin_periods", finite_or_null(m.delay_margin_s / period_s)}};
+}
+
 json axis_json(const control::ControllerProfile& profile, const control::ControllerDesign& design,
                int i) {
   const control::AxisTuning& t = profile.axes[static_cast<std::size_t>(i)];
@@ -118,6 +133,8 @@ json axis_json(const control::ControllerProfile& profile, const control::Control
   const Eigen::Matrix4d loop = control::axis_loop_matrix(
       design.rigid_body_inertia()(i), t.nominal_inertia, t.dob_bandwidth, d.k_mpc);
   a["eigenvalues_with_dob"] = complex_list(control::sorted_eigenvalues(loop));
+  a["margins"] = margins_json(control::loop_margins(loop, 1, design.rigid_body_inertia()(i)),
+                              profile.period_s);
   return a;
 }
 
@@ -133,6 +150,14 @@ json design_json(const control::ControllerProfile& profile,
        complex_list(control::sorted_eigenvalues(control::cascade_matrix(design, model::kX)))},
       {"y_phi",
        complex_list(control::sorted_eigenvalues(control::cascade_matrix(design, model::kY)))}};
+  // The cascades broken at the attitude torque (state 5, the attitude rate).
+  out["cascade_margins"] = {
+      {"x_theta", margins_json(control::loop_margins(control::cascade_matrix(design, model::kX), 5,
+                                                     design.rigid_body_inertia()(model::kTheta)),
+                               profile.period_s)},
+      {"y_phi", margins_json(control::loop_margins(control::cascade_matrix(design, model::kY), 5,
+                                                   design.rigid_body_inertia()(model::kPhi)),
+                             profile.period_s)}};
   return out;
 }
 

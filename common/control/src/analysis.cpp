@@ -1,7 +1,11 @@
 #include "amsys/control/analysis.hpp"
 
+#include <Eigen/LU>
 #include <algorithm>
+#include <cmath>
 #include <complex>
+#include <limits>
+#include <numbers>
 #include <stdexcept>
 
 #include "amsys/linalg/linalg.hpp"
@@ -78,6 +82,82 @@ Eigen::VectorXcd sorted_eigenvalues(const Eigen::MatrixXd& m) {
               return x.imag() < y.imag();
             });
   return ev;
+}
+
+}  // namespace amsys::control
+
+namespace amsys::control {
+
+namespace {
+
+// L(jω) of the loop broken at the actuator: x' = A x + B w, τ = C x; negative feedback sign.
+struct OpenLoop {
+  Eigen::MatrixXd a;
+  Eigen::VectorXd b;
+  Eigen::RowVectorXd c;
+  std::complex<double> at(double w) const {
+    const Eigen::Index n = a.rows();
+    const Eigen::MatrixXcd m = std::complex<double>(0.0, w) * Eigen::MatrixXcd::Identity(n, n) -
+                               a.cast<std::complex<double>>();
+    const Eigen::VectorXcd x = m.partialPivLu().solve(b.cast<std::complex<double>>());
+    return -(c.cast<std::complex<double>>() * x)(0);
+  }
+};
+
+// Phase of L in (-360°, 0°], unwrapped along increasing ω is not needed: a crossover of -180°
+// is where Im L changes sign with Re L < 0.
+template <typename F>
+double bisect(F f, double lo, double hi) {
+  for (int k = 0; k < 60; ++k) {
+    const double mid = std::sqrt(lo * hi);
+    ((f(lo) > 0) == (f(mid) > 0) ? lo : hi) = mid;
+  }
+  return std::sqrt(lo * hi);
+}
+
+}  // namespace
+
+LoopMargins loop_margins(const Eigen::MatrixXd& closed, int velocity, double inertia) {
+  OpenLoop ol;
+  ol.a = closed;
+  ol.c = inertia * closed.row(velocity);  // τ_c = inertia * v̇ in the closed loop
+  ol.a.row(velocity).setZero();
+  ol.b = Eigen::VectorXd::Zero(closed.rows());
+  ol.b(velocity) = 1.0 / inertia;
+  constexpr double kInf = std::numeric_limits<double>::infinity();
+  LoopMargins m{kInf, kInf, kInf, kInf, kInf};
+  const auto gain = [&](double w) { return std::abs(ol.at(w)) - 1.0; };
+  const auto imag = [&](double w) { return ol.at(w).imag(); };
+  constexpr int kPoints = 4000;
+  const double w0 = 1e-3, w1 = 1e5;
+  double prev_w = w0;
+  for (int k = 1; k <= kPoints; ++k) {
+    const double w = w0 * std::pow(w1 / w0, double(k) / kPoints);
+    if ((gain(prev_w) > 0) != (gain(w) > 0)) {
+      const double wc = bisect(gain, prev_w, w);
+      double pm = std::arg(ol.at(wc)) + std::numbers::pi;  // distance to -180°
+      pm = std::remainder(pm, 2 * std::numbers::pi);
+      const double dm = pm > 0 ? pm / wc : 0.0;
+      if (dm < m.delay_margin_s) {
+        m.delay_margin_s = dm;
+        m.phase_margin_deg = pm * 180.0 / std::numbers::pi;
+        m.gain_crossover_rad_s = wc;
+      }
+    }
+    if ((imag(prev_w) > 0) != (imag(w) > 0)) {
+      const double wp = bisect(imag, prev_w, w);
+      const std::complex<double> l = ol.at(wp);
+      if (l.real() < 0) {
+        const double gm = -20.0 * std::log10(std::abs(l));
+        if (std::abs(gm) < std::abs(m.gain_margin_db)) {
+          m.gain_margin_db = gm;
+          m.phase_crossover_rad_s = wp;
+        }
+      }
+    }
+    prev_w = w;
+  }
+  return m;
 }
 
 }  // namespace amsys::control

@@ -22,4 +22,22 @@ Eigen::Matrix<double, 8, 8> cascade_matrix(const ControllerDesign& design, int p
 
 Eigen::VectorXcd sorted_eigenvalues(const Eigen::MatrixXd& m);
 
+// Stability margins of a loop broken at its actuator input (docs/control.md §9.2): the open loop
+// from the force the plant receives to the force the controller commands, as the negative-feedback
+// return ratio L(jω). The gain margin at the phase crossover (|1 / L| where arg L = -180°), the
+// phase margin at the gain crossover (|L| = 1), and the delay margin: the smallest pure delay that
+// closes the loop unstable, min over gain crossovers of phase margin / ω. Infinite values are
+// reported as +inf (no crossover in 1e-3..1e5 rad/s).
+struct LoopMargins {
+  double gain_margin_db = 0.0;
+  double phase_crossover_rad_s = 0.0;
+  double phase_margin_deg = 0.0;
+  double gain_crossover_rad_s = 0.0;
+  double delay_margin_s = 0.0;
+};
+// `closed` is a closed-loop matrix in which state `velocity` obeys inertia * v̇ = τ, with τ the
+// controller's command expressed in the states (axis_loop_matrix: velocity 1; cascade_matrix: the
+// attitude rate, 5): the loop is broken there.
+LoopMargins loop_margins(const Eigen::MatrixXd& closed, int velocity, double inertia);
+
 }  // namespace amsys::control
