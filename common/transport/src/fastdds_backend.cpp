@@ -298,6 +298,14 @@ class FastWriter final : public fdds::DataWriterListener {
   }
   ~FastWriter() override {
     writer_->set_listener(nullptr);
+    // Empty the history first, under the writer's own lock. Deleting a reliable writer whose
+    // samples a reader had not acknowledged (one that had just gone away) hung now and then:
+    // RTPSWriter::deinit() waited in release_change() while the periodic heartbeat, armed by the
+    // unacknowledged samples, looped in StatefulWriter::add_gaps_for_holes_in_history_() over a
+    // history that deinit() was releasing (seen with gdb; docs/reliability.md, "The recorder
+    // test that hung"). With the history empty, deinit() has nothing to release.
+    std::size_t removed = 0;
+    writer_->clear_history(&removed);
     endpoint_.participant().publisher()->delete_datawriter(writer_);
   }
 
