@@ -312,6 +312,46 @@ TEST(PlantNodeCommands, InvalidCommandsAreRefusedCountedAndTheLastValidStands) {
   EXPECT_EQ(v.u_min, edge_lo);
 }
 
+// Realtime, a command is judged by the measurement it answers, not by the controller's own seq:
+// a duplicate, an answer to an older measurement, or one stamped before the last accepted one is
+// refused, counted and never applied; a restarted controller (its seq back at 0) answering a
+// newer measurement is taken.
+TEST(PlantNodeCommands, DuplicateReorderedAndStaleCommandsAreRefusedCountedNeverApplied) {
+  using Verdict = PlantNode::CommandVerdict;
+  const model::VehicleParams v = model::default_vehicle_params();
+  PlantNode node(v, plant_options(), {});
+  for (int k = 0; k < 10; ++k) node.step(node.plant().time() + 1e-3, true);
+  auto command = [](std::uint64_t seq, std::uint64_t measurement_seq, std::int64_t stamp_ns,
+                    double f1) {
+    msg::ActuatorCommand c{};
+    c.seq = seq;
+    c.measurement_seq = measurement_seq;
+    c.stamp_ns = stamp_ns;
+    c.u = {f1, 3.2, 3.3, 3.4, 0.1, -0.1};
+    return c;
+  };
+  ASSERT_EQ(node.on_command(command(40, 5, 5'000'000, 3.1), false), Verdict::accepted);
+  node.step(node.plant().time(), false);  // the failsafe is not the point
+  EXPECT_EQ(node.applied_command()[0], 3.1);
+  EXPECT_EQ(node.on_command(command(41, 5, 5'000'000, 2.0), false), Verdict::duplicate);
+  EXPECT_EQ(node.on_command(command(42, 4, 4'000'000, 2.1), false), Verdict::stale);
+  EXPECT_EQ(node.on_command(command(43, 6, 4'000'000, 2.2), false), Verdict::stale)
+      << "a newer measurement_seq with an older plant stamp is not newer";
+  EXPECT_EQ(node.on_command(command(39, 3, 3'000'000, 2.3), false), Verdict::stale);
+  EXPECT_EQ(node.on_command(command(44, 1'000'000, 6'000'000, 2.4), false), Verdict::from_future)
+      << "a measurement not published yet: taken, it would make every real command stale";
+  node.step(node.plant().time(), false);  // the failsafe is not the point
+  EXPECT_EQ(node.applied_command()[0], 3.1) << "a refused command was applied";
+  EXPECT_EQ(node.duplicate_commands(), 1u);
+  EXPECT_EQ(node.stale_commands(), 3u);
+  EXPECT_EQ(node.refused_commands(), 0u) << "the invalid-value count is another one";
+  EXPECT_EQ(node.fault_state(0).stale_commands, 4u);
+  // A restarted controller: its own seq starts again at 0, the measurement it answers is newer.
+  EXPECT_EQ(node.on_command(command(0, 7, 7'000'000, 3.5), false), Verdict::accepted);
+  node.step(node.plant().time(), false);  // the failsafe is not the point
+  EXPECT_EQ(node.applied_command()[0], 3.5);
+}
+
 // Garbage is not a heartbeat: a stream of refused commands lets the deadline run out; the loop
 // continues when a valid stream returns, and refused ones in between change nothing.
 TEST(PlantNodeCommands, RefusedCommandsInAClosedLoopDoNotDisturbItNorKeepItAlive) {

@@ -214,6 +214,7 @@ std::string describe_state(const msg::PlantFaultState& s) {
          std::to_string(s.failsafe) + ")\n";
   out += "  last command id: " + std::to_string(s.last_command_id) + "\n";
   out += "  refused commands: " + std::to_string(s.refused_commands) +
+         " (stale or duplicated: " + std::to_string(s.stale_commands) + ")" +
          ", missed deadlines: " + std::to_string(s.missed_deadlines) +
          ", clips: " + std::to_string(s.clip_count) + "\n";
   return out;

@@ -24,11 +24,21 @@ void PlantLoop::on_command(const msg::ActuatorCommand& c) {
   using Verdict = PlantNode::CommandVerdict;
   switch (node_.on_command(c, options_.lockstep)) {
     case Verdict::stale:
-      ++counts_.stale_commands;  // an answer to an earlier measurement, re-sent
+      if (options_.lockstep) {
+        ++counts_.stale_commands;  // an answer to an earlier measurement, re-sent
+      } else {
+        stale_commands_.refuse(
+            "answering measurement {} (stamp {} ns), older than the last applied",
+            c.measurement_seq, c.stamp_ns);
+      }
+      return;
+    case Verdict::duplicate:
+      duplicate_commands_.refuse("a second answer to measurement {}", c.measurement_seq);
       return;
     case Verdict::from_future:
-      future_commands_.refuse("stamp {} ns is ahead of plant time {} ns", c.stamp_ns,
-                              node_.plant().time_ns());
+      future_commands_.refuse(
+          "answering measurement {} stamped {} ns, ahead of the plant's measurement {} at {} ns",
+          c.measurement_seq, c.stamp_ns, node_.last().seq, node_.plant().time_ns());
       return;
     case Verdict::invalid:
       invalid_commands_.refuse("answering measurement {}: NaN, Inf or outside the physical limits",
@@ -200,12 +210,12 @@ std::string PlantLoop::summary() const {
       "stopped at t={:.3f} s after {} steps in {:.3f} s of wall time ({:.1f} us per step; waiting "
       "for acknowledgments {:.3f} s): refused commands {}, missed deadlines {}, failsafe "
       "entries {}, overruns {}, lockstep misses {}, re-sent measurements {}, acknowledgment "
-      "timeouts {}, commands from the future {}",
+      "timeouts {}, commands from the future {}, stale commands {}, duplicate commands {}",
       node_.plant().time(), n.steps, 1e-9 * static_cast<double>(n.loop_ns),
       n.steps > 0 ? 1e-3 * static_cast<double>(n.loop_ns) / static_cast<double>(n.steps) : 0.0,
       1e-9 * static_cast<double>(n.ack_wait_ns), node_.refused_commands(), node_.missed_deadlines(),
       node_.failsafe_entries(), n.overruns, n.lockstep_misses, n.resends, n.ack_timeouts,
-      future_commands_.count());
+      future_commands_.count(), stale_commands_.count(), duplicate_commands_.count());
 }
 
 PlantLoopCounts PlantLoop::counts() const {

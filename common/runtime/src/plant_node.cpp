@@ -130,10 +130,31 @@ bool PlantNode::on_command(const model::Vec6& u, double now_s) {
 
 PlantNode::CommandVerdict PlantNode::on_command(const msg::ActuatorCommand& c, bool lockstep) {
   if (lockstep && c.measurement_seq != plant_.last().seq) return CommandVerdict::stale;
-  if (!lockstep && c.stamp_ns > plant_.time_ns()) return CommandVerdict::from_future;
+  if (!lockstep) {
+    // Bad values first: refused as such whatever they answer.
+    if (!command_valid(params_, to_vector<6>(c.u))) {
+      ++refused_;
+      event_received_ = true;
+      return CommandVerdict::invalid;
+    }
+    // Ahead of plant time, or answering a measurement not published yet: it answers no
+    // measurement of this plant, and taken it would make every real command look stale.
+    if (c.stamp_ns > plant_.time_ns() || c.measurement_seq > plant_.last().seq) {
+      return CommandVerdict::from_future;
+    }
+    if (have_answer_ && c.measurement_seq == answered_seq_) {
+      ++duplicates_;
+      return CommandVerdict::duplicate;
+    }
+    if (have_answer_ && (c.measurement_seq < answered_seq_ || c.stamp_ns < answered_stamp_ns_)) {
+      ++stale_;
+      return CommandVerdict::stale;
+    }
+  }
   const double now = lockstep ? plant_.time() : util::plant_seconds(c.stamp_ns);
   if (!on_command(to_vector<6>(c.u), now)) return CommandVerdict::invalid;
   answered_seq_ = c.measurement_seq;
+  answered_stamp_ns_ = c.stamp_ns;
   have_answer_ = true;
   return CommandVerdict::accepted;
 }
@@ -274,6 +295,7 @@ msg::PlantFaultState PlantNode::fault_state(std::uint64_t seq) const {
   s.refused_commands = static_cast<std::uint32_t>(refused_);
   s.missed_deadlines = static_cast<std::uint32_t>(missed_);
   s.clip_count = static_cast<std::uint32_t>(clip_count());
+  s.stale_commands = static_cast<std::uint32_t>(stale_ + duplicates_);
   return s;
 }
 

@@ -104,6 +104,8 @@ class PlantLoop {
   // Refused commands, counted and logged (the plant node counts the invalid ones too).
   RefusalCounter invalid_commands_{"command"};
   RefusalCounter future_commands_{"command answering no measurement of this plant"};
+  RefusalCounter stale_commands_{"stale command"};
+  RefusalCounter duplicate_commands_{"duplicate command"};
   std::size_t events_received_ = 0;
   std::uint64_t state_seq_ = 0;
   std::int64_t last_state_ns_ = 0;

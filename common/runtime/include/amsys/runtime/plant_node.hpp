@@ -86,8 +86,12 @@ class PlantNode {
   // answer to an earlier one is stale). Realtime: the command is as old as the measurement it
   // answers, in plant time (a stall of this process then does not pass for a late controller);
   // one stamped ahead of plant time answers no measurement of this plant (a controller still
-  // answering a previous plant run) and is refused.
-  enum class CommandVerdict : std::uint8_t { accepted, stale, from_future, invalid };
+  // answering a previous plant run) and is refused. Realtime, a command is judged by what it
+  // answers, never by the writer's own `seq` (which starts again at 0 when a controller
+  // restarts): one answering the measurement the last accepted command answered is a duplicate,
+  // one answering an earlier measurement or stamped before it is stale (reordered or delayed);
+  // both are refused and counted (stale_commands(), duplicate_commands()), never applied.
+  enum class CommandVerdict : std::uint8_t { accepted, stale, duplicate, from_future, invalid };
   CommandVerdict on_command(const msg::ActuatorCommand& c, bool lockstep);
   // Lockstep: whether the command answering measurement `seq` has been taken.
   bool answered(std::uint64_t seq) const { return have_answer_ && answered_seq_ == seq; }
@@ -107,6 +111,9 @@ class PlantNode {
   msg::FailsafeState failsafe_mode() const { return mode_; }
   const FailsafeState& failsafe_state() const { return failsafe_state_; }
   std::uint64_t refused_commands() const { return refused_; }
+  // Realtime: commands refused as stale (reordered or delayed) or as duplicates.
+  std::uint64_t stale_commands() const { return stale_; }
+  std::uint64_t duplicate_commands() const { return duplicates_; }
   std::uint64_t refused_events() const { return refused_events_; }
   std::uint64_t missed_deadlines() const { return missed_; }
   std::uint64_t failsafe_entries() const { return failsafe_entries_; }
@@ -146,8 +153,11 @@ class PlantNode {
   std::uint64_t missed_ = 0;
   std::uint64_t failsafe_entries_ = 0;
   std::uint32_t last_command_id_ = 0;
-  std::uint64_t answered_seq_ = 0;
+  std::uint64_t answered_seq_ = 0;  // measurement_seq of the last accepted command
+  std::int64_t answered_stamp_ns_ = 0;
   bool have_answer_ = false;
+  std::uint64_t stale_ = 0;
+  std::uint64_t duplicates_ = 0;
   bool changed_ = true;
   bool event_received_ = false;
   model::ActuatorGains last_gains_;

@@ -111,7 +111,8 @@ using Text64 = std::array<char, 64>;
   F(std::uint32_t, last_command_id, "-")  \
   F(std::uint32_t, refused_commands, "-") \
   F(std::uint32_t, missed_deadlines, "-") \
-  F(std::uint32_t, clip_count, "-")
+  F(std::uint32_t, clip_count, "-")       \
+  F(std::uint32_t, stale_commands, "-")
 
 #define AMSYS_HEALTH_FIELDS(F)            \
   F(std::uint8_t, service_id, "-")        \
