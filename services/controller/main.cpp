@@ -41,8 +41,14 @@ int main(int argc, char** argv) {
     auto traj_reader = participant->reader<msg::TrajectorySegment>(
         transport::TopicId::trajectory, {.on_data = [&](const msg::TrajectorySegment& s) {
           std::lock_guard lock(m);
+          const std::uint64_t dropped = node.plan().plans_dropped();
           if (node.on_segment(s)) {
             spdlog::info("plan {} in use: {} segments", s.plan_id, s.segment_count);
+          } else if (node.plan().plans_dropped() > dropped) {
+            spdlog::warn(
+                "refused plan {}: a segment with a non-finite value or a negative duration; the "
+                "plan in use stays (refused so far: {})",
+                s.plan_id, node.plan().plans_dropped());
           }
         }});
     auto est_reader = participant->reader<msg::StateEstimate>(

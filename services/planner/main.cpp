@@ -43,6 +43,13 @@ int main(int argc, char** argv) {
     auto goal_reader = participant->reader<msg::TaskGoal>(
         transport::TopicId::task_goal, {.on_data = [&](const msg::TaskGoal& g) {
           std::lock_guard lock(m);
+          if (node.repeated(g)) {
+            spdlog::info(
+                "goal {} received again (a restarted supervisor replays its schedule): planned "
+                "already, not again (repeats so far: {})",
+                g.goal_id, node.repeated_goals());
+            return;
+          }
           std::string why;
           const auto plan = node.on_goal(g, why);
           if (plan.empty()) {
@@ -62,7 +69,8 @@ int main(int argc, char** argv) {
     while (!util::wait_for_shutdown(1s)) {
     }
     std::lock_guard lock(m);
-    spdlog::info("stopped: {} plans, {} goals refused", node.plans(), node.refused_goals());
+    spdlog::info("stopped: {} plans, {} goals refused, {} repeated goals not planned again",
+                 node.plans(), node.refused_goals(), node.repeated_goals());
     return kExitOk;
   });
 }

@@ -132,6 +132,42 @@ TEST(PlanAssembler, TakesCompletePlansNewestFirst) {
   EXPECT_FALSE(a.add(bad));
   EXPECT_EQ(a.plans_dropped(), 1u);
   EXPECT_EQ(a.plan_id(), 2u);
+  // Sizes the type allows but no plan has: no segment at all, a segment outside its plan.
+  msg::TrajectorySegment empty = second[0];
+  empty.plan_id = 10;
+  empty.segment_count = 0;
+  EXPECT_FALSE(a.add(empty)) << "a plan of no segment would replace the plan in use";
+  msg::TrajectorySegment outside = second[0];
+  outside.plan_id = 11;
+  outside.segment_count = 1;
+  outside.segment_id = 3;
+  EXPECT_FALSE(a.add(outside));
+  EXPECT_EQ(a.plans_dropped(), 3u);
+  EXPECT_EQ(a.plan_id(), 2u);
+}
+
+// A goal written again (a restarted supervisor replays its schedule) is planned once only; a
+// goal "now" is new each time.
+TEST(PlannerService, AGoalWrittenAgainIsNotPlannedAgain) {
+  runtime::PlannerService planner(model::default_vehicle_params(), runtime::default_initial_zeta());
+  const planning::Scenario sc =
+      planning::load_scenario(test::kRoot + "/deploy/scenarios/paper.yaml");
+  const runtime::Schedule s = runtime::scenario_schedule(sc);
+  planner.plan();
+  std::string why;
+  ASSERT_FALSE(planner.repeated(s.goals[0]));
+  ASSERT_FALSE(planner.on_goal(s.goals[0], why).empty()) << why;
+  msg::TaskGoal again = s.goals[0];
+  again.seq += 7;  // another writer's counter and stamp: still the same goal
+  again.stamp_ns += 1000;
+  EXPECT_TRUE(planner.repeated(again));
+  msg::TaskGoal moved = s.goals[0];
+  moved.start_ns += 1'000'000;
+  EXPECT_FALSE(planner.repeated(moved)) << "another start time is another goal";
+  msg::TaskGoal now = s.goals[0];
+  now.start_ns = -1;
+  EXPECT_FALSE(planner.repeated(now));
+  EXPECT_EQ(planner.repeated_goals(), 1u);
 }
 
 // A goal the arm cannot reach is refused and counted; the plan in use stays.

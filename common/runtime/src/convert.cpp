@@ -186,6 +186,10 @@ std::vector<msg::TrajectorySegment> plan_messages(const planning::Trajectory& tr
 bool PlanAssembler::add(const msg::TrajectorySegment& m) {
   ++received_;
   if (m.plan_id <= plan_id_) return false;
+  if (m.segment_count == 0 || m.segment_id >= m.segment_count) {
+    ++dropped_;  // a plan of no segment, or a segment outside its plan: no plan at all
+    return false;
+  }
   auto& plan = partial_[m.plan_id];
   plan[m.segment_id] = m;
   if (plan.size() < m.segment_count) return false;

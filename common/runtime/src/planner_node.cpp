@@ -46,6 +46,34 @@ std::vector<msg::TrajectorySegment> PlannerService::plan() {
   return plan_messages(planner_.trajectory(), ++plan_id_, seq_, plant_ns_);
 }
 
+namespace {
+
+msg::TaskGoal goal_identity(msg::TaskGoal g) {
+  g.seq = 0;
+  g.stamp_ns = 0;
+  return g;
+}
+
+bool same_goal(const msg::TaskGoal& a, const msg::TaskGoal& b) {
+  return a.goal_id == b.goal_id && a.start_ns == b.start_ns && a.duration_ns == b.duration_ns &&
+         a.position == b.position && a.rotation == b.rotation;
+}
+
+}  // namespace
+
+bool PlannerService::repeated(const msg::TaskGoal& g) {
+  // A goal "now" (start_ns < 0) is new each time it is sent.
+  if (g.start_ns < 0) return false;
+  const msg::TaskGoal id = goal_identity(g);
+  for (const msg::TaskGoal& p : planned_) {
+    if (same_goal(p, id)) {
+      ++repeated_;
+      return true;
+    }
+  }
+  return false;
+}
+
 std::vector<msg::TrajectorySegment> PlannerService::on_goal(const msg::TaskGoal& g,
                                                             std::string& why) {
   const planning::TaskGoal goal = goal_from_message(g, util::seconds(plant_ns_));
@@ -56,6 +84,7 @@ std::vector<msg::TrajectorySegment> PlannerService::on_goal(const msg::TaskGoal&
     why = e.what();
     return {};
   }
+  if (g.start_ns >= 0) planned_.push_back(goal_identity(g));
   return plan();
 }
 

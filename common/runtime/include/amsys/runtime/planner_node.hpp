@@ -32,19 +32,26 @@ class PlannerService {
   std::vector<msg::TrajectorySegment> plan();
   // A goal: the new plan, or nothing when the goal is refused (counted; `why` says why).
   std::vector<msg::TrajectorySegment> on_goal(const msg::TaskGoal& g, std::string& why);
+  // Whether this goal (same id, start, duration and pose) has been planned already: a goal
+  // written again, e.g. by a restarted supervisor replaying its schedule. Planned once only, so
+  // a repeat makes no new plan (counted in repeated_goals()).
+  bool repeated(const msg::TaskGoal& g);
   // Plant time, for goals that say "now" (start_ns < 0).
   void on_plant_time(std::int64_t stamp_ns) { plant_ns_ = std::max(plant_ns_, stamp_ns); }
 
   const planning::Planner& planner() const { return planner_; }
   std::uint32_t plans() const { return plan_id_; }
   std::uint64_t refused_goals() const { return refused_; }
+  std::uint64_t repeated_goals() const { return repeated_; }
 
  private:
   planning::Planner planner_;
   std::uint32_t plan_id_ = 0;
   std::uint64_t seq_ = 0;
   std::uint64_t refused_ = 0;
+  std::uint64_t repeated_ = 0;
   std::int64_t plant_ns_ = 0;
+  std::vector<msg::TaskGoal> planned_;  // seq and stamp_ns zeroed: what makes a goal the same
 };
 
 }  // namespace amsys::runtime
