@@ -192,9 +192,12 @@ TEST_P(LockstepPaperScenario, TruthAndRecordedMetricsAreBitIdenticalToAmsysSim) 
   // Every step assembled from its own samples: none skipped, none carried from the step before.
   const nlohmann::json rec_run = rec_metrics["run"]["recorder"];
   EXPECT_EQ(rec_run["steps"], 70000) << rec_run.dump();
-  EXPECT_EQ(rec_run["skipped_steps"], 0) << rec_run.dump();
+  EXPECT_EQ(rec_run["steps_before_first_answer"], 0) << rec_run.dump();
+  EXPECT_EQ(rec_run["steps_without_truth"], 0) << rec_run.dump();
   EXPECT_EQ(rec_run["late_samples"], 0) << rec_run.dump();
-  for (const auto& [part, n] : rec_run["carried"].items()) EXPECT_EQ(n, 0) << part;
+  for (const auto& [part, n] : rec_run["steps_with_the_part_before"].items()) {
+    EXPECT_EQ(n, 0) << part;
+  }
   std::string first;
   for (std::size_t i = 0; i < diffs.size() && i < 10; ++i) first += "  " + diffs[i] + "\n";
   EXPECT_TRUE(diffs.empty()) << "the recorded run's metrics differ from amsys-sim's:\n" << first;

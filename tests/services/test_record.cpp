@@ -256,7 +256,8 @@ fs::path recorded_folder() {
   w.finish({{"profile", "test"}, {"seed", 1}, {"noise", false}, {"faults", true}}, 0.3);
   const record::SimLayoutCounts c = w.counts();
   EXPECT_EQ(c.steps, kSteps);
-  EXPECT_EQ(c.skipped, 0u);
+  EXPECT_EQ(c.before_first_answer, 0u);
+  EXPECT_EQ(c.without_truth, 0u);
   EXPECT_EQ(c.late, 0u);
   EXPECT_EQ(c.carried_status, 1u);
   EXPECT_EQ(c.carried_command, 0u);
@@ -315,9 +316,56 @@ TEST(SimLayout, StepsLeaveInOrderEachWithItsOwnSamples) {
   const nlohmann::json m = nlohmann::json::parse(metrics);
   EXPECT_EQ(m["steps"], kSteps);
   EXPECT_EQ(m["scenario"], "recorded");
-  EXPECT_EQ(m["run"]["recorder"]["carried"]["controller_status"], 1);
+  EXPECT_EQ(m["run"]["recorder"]["steps_with_the_part_before"]["controller_status"], 1);
   EXPECT_EQ(m["run"]["recorder"]["trajectory_segments"], 3);
   EXPECT_EQ(m["clamps"]["plant_steps"], 1);
+}
+
+// Realtime: a period in which the controller (or the estimator) produced nothing for the
+// measurement is written with the command (or estimate) before, and counted as such, not lost.
+TEST(SimLayout, APeriodWithoutAFreshCommandOrEstimateIsWrittenAndCountedAsSuch) {
+  const fs::path d = fresh_dir("record_no_fresh");
+  record::SimLayoutOptions o;
+  o.dir = d.string();
+  o.decimation = 1;
+  o.scenario = small_scenario();
+  record::SimLayoutWriter w(o);
+  constexpr std::uint64_t kNoCommand = 40, kNoEstimate = 70, kN = 200;
+  for (std::uint64_t k = 0; k < kN; ++k) {
+    const bool loop_answers = k >= 5;  // the plant's first 5 steps: the loop not answering yet
+    const std::int64_t stamp = static_cast<std::int64_t>(k) * 1'000'000;
+    msg::Truth t{};
+    t.seq = k;
+    t.stamp_ns = stamp;
+    w.on(t);
+    w.on(msg::Measurement{k, stamp, {}});
+    if (k == kNoEstimate || !loop_answers)
+      continue;  // the estimator produced nothing for it: nor the controller
+    msg::StateEstimate e{};
+    e.measurement_seq = k;
+    e.stamp_ns = stamp;
+    w.on(e);
+    if (k == kNoCommand) continue;
+    msg::ActuatorCommand c{};
+    c.measurement_seq = k;
+    c.stamp_ns = stamp;
+    w.on(c);
+    msg::ControllerStatus st{};
+    st.measurement_seq = k;
+    w.on(st);
+  }
+  w.finish({}, 0.2);
+  const record::SimLayoutCounts c = w.counts();
+  EXPECT_EQ(c.steps, kN - 5) << "every step with its truth and the loop answering is written";
+  EXPECT_EQ(c.before_first_answer, 5u);
+  EXPECT_EQ(c.without_truth, 0u) << "nothing was lost";
+  EXPECT_EQ(c.carried_command, 2u) << "steps 40 and 70 fly on the command before";
+  EXPECT_EQ(c.carried_estimate, 1u);
+  std::ifstream metrics(d / "metrics.json");
+  const nlohmann::json rec = nlohmann::json::parse(metrics)["run"]["recorder"];
+  EXPECT_EQ(rec["steps_before_first_answer"], 5);
+  EXPECT_EQ(rec["steps_without_truth"], 0);
+  EXPECT_EQ(rec["steps_with_the_part_before"]["command"], 2);
 }
 
 TEST(SimLayout, AmsysReportReadsTheRecordedFolder) {

@@ -97,18 +97,30 @@ nlohmann::json run_entry(const RecordFlags& f, const ParticipantConfig& config,
 
 void log_layout_counts(const record::SimLayoutCounts& c) {
   spdlog::info(
-      "sim layout: {} steps ({} skipped, {} late samples, carried: measurement {}, "
-      "estimate {}, command {}, status {})",
-      c.steps, c.skipped, c.late, c.carried_measurement, c.carried_estimate, c.carried_command,
-      c.carried_status);
+      "sim layout: {} steps written; not written: {} before the loop's first answer, {} whose "
+      "truth was not received; {} late samples; written with the part of the step before, none of "
+      "their own recorded (in realtime mostly none made: a busy service answers the newest "
+      "measurement only): measurement {}, estimate {}, command {}, status {}",
+      c.steps, c.before_first_answer, c.without_truth, c.late, c.carried_measurement,
+      c.carried_estimate, c.carried_command, c.carried_status);
 }
 
-// Waits for a signal or --duration; returns the wall time waited in seconds.
-double wait_for_end(double duration_s) {
+// Waits for a signal or --duration, writing out the CSVs every second meanwhile (a SIGKILL then
+// loses at most the last second of rows, and never leaves half a row); returns the wall time
+// waited in seconds.
+double wait_for_end(double duration_s, record::TopicRecorder& recorder) {
   const auto start = std::chrono::steady_clock::now();
-  util::wait_for_shutdown(duration_s > 0 ? std::chrono::duration_cast<std::chrono::nanoseconds>(
-                                               std::chrono::duration<double>(duration_s))
-                                         : std::chrono::hours(24 * 365 * 10));
+  const auto end = duration_s > 0 ? start + std::chrono::duration_cast<std::chrono::nanoseconds>(
+                                                std::chrono::duration<double>(duration_s))
+                                  : std::chrono::steady_clock::time_point::max();
+  while (true) {
+    const auto now = std::chrono::steady_clock::now();
+    if (now >= end) break;
+    const auto tick =
+        std::min<std::chrono::steady_clock::duration>(end - now, std::chrono::seconds(1));
+    if (util::wait_for_shutdown(tick)) break;
+    recorder.flush_files();
+  }
   return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
 }
 
@@ -141,7 +153,7 @@ int record_topics(RecordFlags& f, const util::CommonOptions& options, const char
               recorder.file_count(), f.out_dir.c_str(), f.mode.c_str(), config.domain,
               layout ? ", with the amsys-sim layout" : "");
   std::fflush(stdout);
-  const double wall_s = wait_for_end(f.duration_s);
+  const double wall_s = wait_for_end(f.duration_s, recorder);
 
   recorder.stop_files();
   if (layout) layout->finish(run_entry(f, config, scenario), wall_s);

@@ -97,6 +97,16 @@ void TopicRecorder::add_reader(Participant& participant, TopicId id, bool with_f
       id, {.on_data = on_data, .events = events}, recorder_qos(participant, id))));
 }
 
+void TopicRecorder::flush_files() {
+  for (auto& f : files_) {
+    try {
+      f->flush();
+    } catch (const std::exception& e) {
+      fail(e.what());
+    }
+  }
+}
+
 void TopicRecorder::stop_files() {
   for (auto& f : files_) f->stop();
 }

@@ -62,9 +62,10 @@ void fill_fault_state(const msg::PlantFaultState& fs, sim::StepRecord& r) {
 
 nlohmann::json SimLayoutCounts::to_json() const {
   return {{"steps", steps},
-          {"skipped_steps", skipped},
+          {"steps_before_first_answer", before_first_answer},
+          {"steps_without_truth", without_truth},
           {"late_samples", late},
-          {"carried",
+          {"steps_with_the_part_before",
            {{"measurement", carried_measurement},
             {"estimate", carried_estimate},
             {"command", carried_command},
@@ -100,7 +101,7 @@ SimLayoutWriter::Slot* SimLayoutWriter::slot_for(std::uint64_t seq) {
   if (!next_) next_ = seq;
   // Before the first step has left, a step older than the first one seen may still start the
   // run (topics are not ordered with each other).
-  const bool started = counts_.steps + counts_.skipped > 0;
+  const bool started = counts_.steps + counts_.before_first_answer + counts_.without_truth > 0;
   if (seq < *next_ && !started && newest_ < seq + slots_.size()) next_ = seq;
   if (seq < *next_) {
     ++counts_.late;
@@ -212,8 +213,10 @@ void SimLayoutWriter::emit_next() {
   const bool present = s.used && s.seq == k;
   if (present && has_every_part(s)) {
     write_step(k, s);
+  } else if (present && s.has_truth) {
+    ++counts_.before_first_answer;  // a part the loop has not made once yet
   } else {
-    ++counts_.skipped;
+    ++counts_.without_truth;
   }
   if (present) s.used = false;
   ++*next_;

@@ -29,6 +29,8 @@ class TopicRecorder {
   TopicRecorder& operator=(const TopicRecorder&) = delete;
 
   std::size_t file_count() const { return files_.size(); }
+  // Writes out every CSV's whole rows so far; the files stay open.
+  void flush_files();
   // Stops taking samples and writes out every CSV: after this no callback touches a file.
   void stop_files();
   // Deletes the readers: after this no callback runs.

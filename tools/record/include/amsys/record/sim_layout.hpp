@@ -62,11 +62,18 @@ struct SimLayoutOptions {
   bool status_every_step = false;
 };
 
-// What went into the layout.
+// What went into the layout. Nothing here is a sample the recorder lost but `without_truth`: a
+// step written with a part of the step before is one for which no such part was recorded (in
+// realtime, mostly one the estimator or the controller made none for: best effort, keep-last 1,
+// a busy service answers the newest measurement only).
 struct SimLayoutCounts {
-  std::uint64_t steps = 0;    // steps written (every one enters the metrics)
-  std::uint64_t skipped = 0;  // steps without truth, or before the first of a part
-  std::uint64_t late = 0;     // samples for steps already written
+  std::uint64_t steps = 0;  // steps written (every one enters the metrics)
+  // Not written: steps before the loop's first answer (the plant runs before the estimator and
+  // the controller have answered once: nothing to write them with) ...
+  std::uint64_t before_first_answer = 0;
+  std::uint64_t without_truth = 0;  // ... and steps whose truth never reached the recorder
+  std::uint64_t late = 0;           // samples for steps already written
+  // Written with the part of the step before, none of their own having been recorded.
   std::uint64_t carried_measurement = 0;
   std::uint64_t carried_estimate = 0;
   std::uint64_t carried_command = 0;
@@ -113,7 +120,7 @@ class SimLayoutWriter {
   Slot* slot_for(std::uint64_t seq);  // nullptr: too late
   bool ready(std::uint64_t seq) const;
   void drain(bool all);
-  // Writes step *next_ (or counts it skipped) and moves on to the next.
+  // Writes step *next_ (or counts why not) and moves on to the next.
   void emit_next();
   // Truth, and each other part either of its own or carried from the step before.
   bool has_every_part(const Slot& s) const;

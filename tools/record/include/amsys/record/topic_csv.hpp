@@ -91,6 +91,9 @@ class TopicFile {
  public:
   virtual ~TopicFile() = default;
   virtual void stop() = 0;
+  // Writes out the whole rows taken so far (the recorder does it every second, so that a SIGKILL
+  // loses at most the last second of a CSV, never a part of a row).
+  virtual void flush() = 0;
   virtual std::size_t rows() const = 0;
   virtual const std::string& path() const = 0;
 };
@@ -113,6 +116,10 @@ class TopicCsv final : public TopicFile {
     if (stopped_) return;
     stopped_ = true;
     csv_.close();
+  }
+  void flush() override {
+    std::lock_guard lock(mutex_);
+    if (!stopped_) csv_.flush();
   }
   std::size_t rows() const override {
     std::lock_guard lock(mutex_);
