@@ -3,7 +3,7 @@
 #
 #   deploy/launch.sh --scenario deploy/scenarios/paper.yaml [--deployment FILE] [--mode realtime|lockstep]
 #                    [--out DIR] [--domain N] [--bin DIR] [--log-level L] [--health-timeout S]
-#                    [--grace S] [--timeout S] [--no-report]
+#                    [--grace S] [--timeout S] [--no-report] [--keep-going]
 #
 # Starts amsys-record into DIR, then every service of the deployment file (its vendor, CPU core
 # and extra arguments; host: local only for now), each one's output streamed with a "[name] "
@@ -34,6 +34,9 @@ Options:
   --timeout S         give up on a run that has not ended after S seconds of wall time
                       (default: realtime 2 x duration + 60, lockstep 10 x duration + 120)
   --no-report         do not run amsys-report at the end
+  --keep-going        a service (or the recorder) that ends early does not end the run: it is
+                      reported, and the run goes on until the ends_with service exits with 0,
+                      Ctrl-C or --timeout (the reliability campaign kills services on purpose)
 EOF
 }
 
@@ -45,7 +48,7 @@ say() { echo "$prog: $*" >&2; }
 
 deployment="$root/deploy/deployments/single-host.yaml"
 scenario="" mode="realtime" out="" domain_flag="" bin="${AMSYS_BIN:-$root/build/bin}"
-log_level="info" health_timeout=20 grace=5 max_wall="" report=1
+log_level="info" health_timeout=20 grace=5 max_wall="" report=1 keep_going=0
 while (($#)); do
   case "$1" in
     -h | --help) usage; exit 0 ;;
@@ -65,6 +68,7 @@ while (($#)); do
       esac
       shift 2 ;;
     --no-report) report=0; shift ;;
+    --keep-going) keep_going=1; shift ;;
     *) die_usage "unknown argument '$1' (see --help)" ;;
   esac
 done
@@ -186,6 +190,7 @@ check_ended() {  # NAME -> 0 if still running
   if [[ ${status[$1]} != 0 && -z ${reported[$1]:-} ]]; then
     say "$1 failed (exit status ${status[$1]}); see $out/logs/$1.log"
     reported[$1]=1
+    ((keep_going)) && return 1  # counted at the end; the run goes on
     failed=1
   fi
   return 1
@@ -277,8 +282,15 @@ fi
 wall_end=$((SECONDS + max_wall))
 while ((failed == 0 && interrupted == 0)); do
   for n in "${dep_services[@]}"; do check_ended "$n" || true; done
-  [[ -n ${status[$dep_ends_with]:-} ]] && { say "$dep_ends_with ended: end of the run"; break; }
-  check_ended record || { say "amsys-record ended early"; failed=1; break; }
+  if [[ -n ${status[$dep_ends_with]:-} ]] && ((keep_going == 0 || status[$dep_ends_with] == 0)); then
+    say "$dep_ends_with ended: end of the run"
+    break
+  fi
+  if ! check_ended record && ((keep_going == 0 || ${reported_record:-0} == 0)); then
+    say "amsys-record ended early"
+    reported_record=1
+    ((keep_going)) || { failed=1; break; }
+  fi
   if ((SECONDS >= wall_end)); then
     say "the run did not end within $max_wall s (--timeout)"
     failed=1

@@ -26,6 +26,7 @@ constexpr int kDomainRun = 228;
 constexpr int kDomainFailing = 229;
 constexpr int kDomainSigint = 230;
 constexpr int kDomainStubborn = 231;
+constexpr int kDomainKeepGoing = 125;  // of the reliability tests' 116-130
 
 std::string launcher() {
   return std::string(AMSYS_SOURCE_DIR) + "/deploy/launch.sh";
@@ -154,6 +155,23 @@ TEST(Launcher, AServiceThatFailsFailsTheRun) {
   EXPECT_EQ(r.exit_code, 1) << r.out;
   EXPECT_NE(r.out.find("plant failed (exit status 2)"), std::string::npos) << r.out;
   EXPECT_LT(std::chrono::steady_clock::now() - start, 15s) << "the launcher should stop at once";
+  for (pid_t p : started_pids(r.out)) EXPECT_FALSE(alive(p)) << "pid " << p;
+}
+
+// --keep-going (tools/campaign/campaign.py kills services on purpose): a service that fails is
+// named, the run goes on until the supervisor ends it, and the exit status still says one failed.
+TEST(Launcher, KeepGoingRunsOnPastAFailedServiceAndStillSaysSo) {
+  const fs::path d = fresh_dir("launch_keep_going");
+  const std::string services = health_service("plant", 0, "fastdds", -1, 0, "{\"nope\": 1}") +
+                               health_service("supervisor", 4, "fastdds", -1, 30);
+  const fs::path dep = write(d, "dep.yaml", deployment(kDomainKeepGoing, services));
+  const auto start = std::chrono::steady_clock::now();
+  const auto r = test::run(launch(dep, d / "run", "--no-report --keep-going --health-timeout 0"));
+  const auto took = std::chrono::steady_clock::now() - start;
+  EXPECT_EQ(r.exit_code, 1) << r.out;
+  EXPECT_NE(r.out.find("plant failed (exit status 2)"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("supervisor ended: end of the run"), std::string::npos) << r.out;
+  EXPECT_GT(took, 2s) << "the run ended with the failed plant, not with the supervisor";
   for (pid_t p : started_pids(r.out)) EXPECT_FALSE(alive(p)) << "pid " << p;
 }
 
