@@ -1,0 +1,20 @@
+# Reliability tests: 6 s of hover (faults of the services are made there), one end-effector move
+# 6-10 s to the paper's first goal, hold to 13 s; the paper's noise.
+name: reliability-hover-move
+description: 6 s hover, one quintic move 6-10 s to the paper's first goal, hold to 13 s.
+duration_s: 13
+control_rate_hz: 1000
+seed: 5
+initial_zeta: [0, 0, 1, 0, 0, 0]
+noise:
+  mean: 1.0e-3
+  std: 5.0e-3
+goals:
+  # zeta = [0.3, 0.2, 1.2, 0.3, 0.3, -0.3] at hover attitude, as in paper.yaml
+  - start_s: 6
+    duration_s: 4
+    position: [0.32372018749440606, 0.27331908231143121, 0.93622627464298169]
+    rotation:
+      - [0.19888960648378226, -0.93847623504397293, -0.28232123669751763]
+      - [0.35704397161736651, -0.19888960648378226, 0.91266780745483911]
+      - [-0.91266780745483911, -0.28232123669751763, 0.29552020666133955]
