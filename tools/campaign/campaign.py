@@ -42,7 +42,6 @@ sys.path.insert(0, os.path.join(ROOT, "deploy"))
 import deployment  # noqa: E402  (deploy/deployment.py: the launcher's own reader of the file)
 
 CENTIMETRE = 0.01
-WINDOW_S = 10.0  # after the action, what the peak and the recovery are judged over
 
 
 class UsageError(Exception):
@@ -217,9 +216,8 @@ def read_csv(path):
     return rows, {name: i for i, name in enumerate(header)}
 
 
-def evaluate(run, service_ids):
+def evaluate(run, service_ids, window_s):
     out = run.out
-    ev = {e["what"]: e for e in run.events}
     act = run.events[0] if run.events else None
     row = {"target": run.target, "action": run.action, "at_plant_s": act["plant_s"] if act else None}
     if act is None:
@@ -263,7 +261,7 @@ def evaluate(run, service_ids):
     rows, c = read_csv(os.path.join(out, "reference.csv"))
     peak, back, above_t = 0.0, None, None
     samples = [(float(r[c["t[s]"]]), float(r[c["ee_err[m]"]])) for r in rows] if c else []
-    window = [(t, e) for t, e in samples if t_act <= t < t_act + WINDOW_S and math.isfinite(e)]
+    window = [(t, e) for t, e in samples if t_act <= t < t_act + window_s and math.isfinite(e)]
     for t, e in window:
         peak = max(peak, e)
     start = t_act
@@ -313,7 +311,8 @@ def evaluate(run, service_ids):
     row["exit_statuses"] = statuses
     row["restarted_exit"] = run.restart_status
     row["launcher_exit"] = run.launcher.returncode
-    row["events"] = [(e["what"], round(e["plant_s"], 3)) for e in run.events]
+    row["events"] = run.events
+    row["window_s"] = window_s
     return row
 
 
@@ -368,7 +367,7 @@ def one_run(args, dep, target, action, domain):
             run.launcher.wait()
         clock.stop()
         signal.signal(signal.SIGTERM, on_term)
-    return evaluate(run, deployment.SERVICE_IDS)
+    return evaluate(run, deployment.SERVICE_IDS, args.window)
 
 
 def scenario_duration(path):
@@ -411,6 +410,43 @@ def table(rows):
     return "\n".join(lines) + "\n"
 
 
+def event_from_truth(out, what, plant_s):
+    """An event noted by plant time only: its monotonic time is the recorder's receive time of
+    the first truth sample at or after it."""
+    rows, c = read_csv(os.path.join(out, "amsys_truth.csv"))
+    mono = None
+    for r in rows:
+        if int(r[c["stamp_ns[ns]"]]) * 1e-9 >= plant_s:
+            mono = int(r[c["recv_ns[ns]"]])
+            break
+    return {"what": what, "mono_ns": mono or 0, "plant_s": plant_s}
+
+
+def reevaluate(args):
+    """The table again from OUT/campaign.jsonl (what each run did) and the run folders."""
+    path = os.path.join(args.out, "campaign.jsonl")
+    try:
+        with open(path) as f:
+            old = [json.loads(line) for line in f if line.strip()]
+    except OSError as e:
+        print(f"{PROG}: error: {path}: {e.strerror}", file=sys.stderr)
+        return 2
+    rows = []
+    for r in old:
+        run = Run(args, r["target"], "", os.path.join(args.out, f"{r['target']}-{r['action']}"))
+        run.action = r["action"]
+        run.events = [e if isinstance(e, dict) else event_from_truth(run.out, e[0], e[1])
+                      for e in r.get("events", [])]
+        run.restart_status = r.get("restarted_exit")
+        run.launcher = argparse.Namespace(returncode=r.get("launcher_exit"))
+        rows.append(evaluate(run, deployment.SERVICE_IDS, args.window) if run.events else r)
+    text = table(rows)
+    with open(args.table or os.path.join(args.out, "campaign.md"), "w") as f:
+        f.write(text)
+    print(text)
+    return 0
+
+
 def main(argv):
     p = argparse.ArgumentParser(prog=PROG, description=__doc__.split("\n")[0],
                                 formatter_class=argparse.RawDescriptionHelpFormatter,
@@ -427,6 +463,11 @@ def main(argv):
     p.add_argument("--at", type=float, default=20.0, help="plant time of the action [s]")
     p.add_argument("--stop-for", type=float, default=0.2, help="sigstop: seconds stopped")
     p.add_argument("--restart-after", type=float, default=1.0, help="restart: seconds dead")
+    p.add_argument("--window", type=float, default=10.0,
+                   help="peak error and recovery are judged over this long after the action [s]")
+    p.add_argument("--reevaluate", action="store_true",
+                   help="run nothing: read OUT/campaign.jsonl and its run folders again (with "
+                        "this --window) and write the table")
     p.add_argument("--out", default=os.path.join(ROOT, "out", "campaign"))
     p.add_argument("--domain", type=int, default=130,
                    help="DDS domain of the runs (one after the other, all stopped in between)")
@@ -463,6 +504,8 @@ def main(argv):
         print(f"{PROG}: error: {e}", file=sys.stderr)
         return 2
     runs = [(t, a) for t in targets for a in actions]
+    if args.reevaluate:
+        return reevaluate(args)
     if args.dry_run:
         for i, (t, a) in enumerate(runs):
             print(f"{t} {a} domain {args.domain} -> {os.path.join(args.out, f'{t}-{a}')}")
