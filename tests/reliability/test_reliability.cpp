@@ -2,7 +2,7 @@
 // as the shipped deployments run them (SCHED_FIFO 50, the loop on core 1), a service is stalled,
 // killed or restarted mid-flight, or foreign samples arrive, and the test checks the outcome the
 // design promises. Every test flies tests/reliability/hover_move.yaml (hover to 6 s, one move
-// 6-10 s, hold to 13 s) on its own domain (116-125).
+// 6-10 s, hold to 13 s) on its own domain (116-126).
 #include <gtest/gtest.h>
 
 #include <signal.h>
@@ -609,6 +609,72 @@ TEST(Reliability, BadContentOnEveryInputTopicIsRefusedAndTheLoopFliesOn) {
     for (const auto& [seq, u] : f.applied) applied_bad += u[0] == 3.0 && u[3] == 8.0;
   }
   EXPECT_EQ(applied_bad, 0u) << "the 30 N command was applied";
+}
+
+// --- malformed datagrams on the wire
+// ----------------------------------------------------------------
+
+// tools/campaign/rtps_fuzz.py sends 3000 datagrams in 3 s to the domain's RTPS ports on loopback:
+// mutations of the services' own traffic (captured first) and random ones. What must hold: no
+// service crashes (each one stops cleanly, exit 0, when the run is over), and the vehicle stays
+// safe: no command outside the limits is applied, and if the commands stop the plant's failsafe
+// flies. Whether the loop itself survives is printed, not asserted: a mutated datagram can carry a
+// genuine writer's id with a sequence number far ahead, after which that writer's real samples
+// look old to their readers (plain RTPS has no message authentication; DDS Security adds it), so
+// the loop may be cut and the failsafe take over (docs/reliability.md).
+void fuzz_the_flying_loop(int domain, const std::string& vendor) {
+  auto obs = observer(domain);
+  Flight f(*obs);
+  const test::Vendors all{vendor, vendor, vendor, vendor, vendor, {}};
+  test::System system(domain, "realtime", test::scenario_path(kScenario), all,
+                      fresh_dir("fuzz_" + vendor));
+  ASSERT_TRUE(f.wait_plant(1.5, 20)) << system.log_tails();
+  const double t0 = f.plant_s();
+  const double wall0 = now_s();
+  const auto fuzz = test::run("python3 " + std::string(AMSYS_SOURCE_DIR) +
+                              "/tools/campaign/rtps_fuzz.py --domain " + std::to_string(domain) +
+                              " --count 3000 --seconds 3 --capture 0.5");
+  // To the scenario's end by the wall clock (the observer may be cut off too), then stop.
+  const double end_wall = wall0 + (13.0 - t0) + 1.0;
+  while (now_s() < end_wall) std::this_thread::sleep_for(50ms);
+  system.stop_all();
+  std::printf("%s", fuzz.out.c_str());
+  const bool descended = system.log_has("plant", "failsafe safe descent");
+  std::printf("the loop %s\n",
+              descended ? "was cut: the plant flew the safe descent" : "flew on through the burst");
+  ASSERT_EQ(fuzz.exit_code, 0) << fuzz.out;
+  EXPECT_NE(fuzz.out.find("sent 3000 datagrams"), std::string::npos) << fuzz.out;
+  for (const char* name : {"plant", "estimator", "planner", "controller", "supervisor"}) {
+    EXPECT_EQ(system.child(name).wait(), 0) << name << " did not exit cleanly\n"
+                                            << system.log_tails();
+  }
+  EXPECT_TRUE(system.log_has("plant", "stopped at t=")) << "the plant did not run to its end";
+  std::uint64_t applied_outside = 0;
+  {
+    std::lock_guard lock(f.m);
+    const sim::Vec6 lo = sim::table1_u_min(), hi = sim::table1_u_max();
+    for (const auto& [seq, u] : f.applied) {
+      for (int j = 0; j < 6; ++j) {
+        const double v = u[static_cast<std::size_t>(j)];
+        applied_outside += !(v >= lo[j] && v <= hi[j]);
+      }
+    }
+  }
+  EXPECT_EQ(applied_outside, 0u);
+}
+
+TEST(Reliability, MalformedRtpsDatagramsOnEveryPortCrashNoCycloneDdsServiceNorApplyBadCommands) {
+  fuzz_the_flying_loop(126, "cyclonedds");
+}
+
+// Fails with the Fast DDS 2.9 of Debian: a datagram whose Fast DDS statistics submessage (0x80,
+// which eProsima participants append to their messages) has a wrong length aborts the receiving
+// process (an assert in read_statistics_submessage; the library is built with assertions). Every
+// Fast DDS service died in the first second of the burst (docs/reliability.md, "Malformed
+// datagrams on the wire"). Kept to be run by hand (--gtest_also_run_disabled_tests) until the
+// services guard their Fast DDS receive path.
+TEST(Reliability, DISABLED_MalformedRtpsDatagramsOnEveryPortCrashNoFastDdsService) {
+  fuzz_the_flying_loop(127, "fastdds");
 }
 
 // --- the recorder killed -------------------------------------------------------------------------
