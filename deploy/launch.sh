@@ -10,7 +10,8 @@
 # prefix and kept in DIR/logs/NAME.log; waits until the supervisor reports every service ok on
 # amsys/health; waits for the end of the scenario (the `ends_with` service, the supervisor,
 # exits by itself) or Ctrl-C; stops everything (SIGTERM, then SIGKILL after --grace seconds);
-# runs amsys-report DIR. Exit 0 when every service ran and stopped cleanly, 1 when one failed,
+# runs amsys-report DIR (which adds the plant's loop latency, DIR/latency.json, to metrics.json).
+# Exit 0 when every service ran and stopped cleanly, 1 when one failed,
 # 2 on bad usage or a bad deployment file, 130 after Ctrl-C.
 set -uo pipefail
 
@@ -18,7 +19,7 @@ prog=launch.sh
 root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 
 usage() {
-  sed -n '2,14p' "${BASH_SOURCE[0]}" | sed 's/^# \{0,1\}//'
+  sed -n '2,15p' "${BASH_SOURCE[0]}" | sed 's/^# \{0,1\}//'
   cat <<EOF
 
 Options:
@@ -230,6 +231,9 @@ if ((failed == 0)); then
     # Lockstep: the plant's start barrier also waits for the recorder (a reader of truth), so
     # that the recording misses no step.
     [[ $mode == lockstep && $(basename "${!exe}") == amsys-plant ]] && cmd+=(--truth-readers 1)
+    # The plant's loop latency and period counts, which amsys-report puts into metrics.json
+    # under "latency" (docs/architecture.md, "Loop latency").
+    [[ $(basename "${!exe}") == amsys-plant ]] && cmd+=(--latency-out "$out/latency.json")
     cmd+=("${!args}")
     start "$n" "${!core}" "${cmd[@]}"
     say "started $n (pid ${pid[$n]}, ${!dds}${!core:+, core ${!core}})"

@@ -31,6 +31,14 @@ inline double source_seconds(const transport::SampleInfo& info) {
   return static_cast<double>(info.source_ns) * 1e-9;
 }
 
+// Writes `m` with its send_ns stamped now on the wall clock (the loop latency's send stamps,
+// docs/architecture.md, "Loop latency"): the last thing before the write.
+template <class T>
+void write_stamped(transport::Writer<T>& writer, T m) {
+  m.send_ns = util::wall_clock_ns();
+  writer.write(m);
+}
+
 inline std::unique_ptr<transport::Participant> make_participant(const ServiceOptions& o,
                                                                 const std::string& name,
                                                                 double control_period_s) {

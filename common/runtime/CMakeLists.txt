@@ -6,6 +6,7 @@ add_library(amsys_runtime
   src/convert.cpp
   src/plant_node.cpp
   src/plant_loop.cpp
+  src/loop_latency.cpp
   src/estimator_node.cpp
   src/controller_node.cpp
   src/planner_node.cpp
@@ -16,4 +17,4 @@ add_library(amsys_runtime
 target_include_directories(amsys_runtime PUBLIC include)
 target_compile_options(amsys_runtime PRIVATE ${AMSYS_WARNINGS})
 target_link_libraries(amsys_runtime PUBLIC amsys_messages amsys_control amsys_estimation
-  amsys_model amsys_planning amsys_util)
+  amsys_model amsys_planning amsys_util nlohmann_json::nlohmann_json)

@@ -47,9 +47,10 @@ int main(int argc, char** argv) {
         }});
     auto est_reader = participant->reader<msg::StateEstimate>(
         transport::TopicId::state_estimate, {.on_data = [&](const msg::StateEstimate& e) {
+          const std::int64_t receive_ns = util::wall_clock_ns();
           std::lock_guard lock(m);
-          const ControllerService::Answer a = node.on_estimate(e);
-          if (a.command) cmd_writer->write(*a.command);
+          const ControllerService::Answer a = node.on_estimate(e, receive_ns);
+          if (a.command) write_stamped(*cmd_writer, *a.command);
           if (a.status) status_writer->write(*a.status);
         }});
     spdlog::info("{} mode, profile '{}'{}", o.mode, profile.name,

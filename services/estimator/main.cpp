@@ -27,13 +27,16 @@ int main(int argc, char** argv) {
     std::mutex m;
     auto meas_reader = participant->reader<msg::Measurement>(
         transport::TopicId::measurement, {.on_data = [&](const msg::Measurement& meas) {
+          const std::int64_t receive_ns = util::wall_clock_ns();
           std::lock_guard lock(m);
-          if (const msg::StateEstimate* out = node.on_measurement(meas)) writer->write(*out);
+          if (const msg::StateEstimate* out = node.on_measurement(meas, receive_ns)) {
+            write_stamped(*writer, *out);
+          }
         }});
     auto cmd_reader = participant->reader<msg::ActuatorCommand>(
         transport::TopicId::actuator_command, {.on_data = [&](const msg::ActuatorCommand& c) {
           std::lock_guard lock(m);
-          if (const msg::StateEstimate* out = node.on_command(c)) writer->write(*out);
+          if (const msg::StateEstimate* out = node.on_command(c)) write_stamped(*writer, *out);
         }});
     spdlog::info("{} mode, estimator '{}' of profile '{}'", o.mode,
                  profile.estimator.kind == estimation::EstimatorKind::kKf ? "kf" : "lpf",

@@ -3,6 +3,7 @@
 // stop (docs/architecture.md, "Failsafe"). The node is runtime::PlantNode, its loops
 // runtime::PlantLoop; this file wires them to the topics.
 #include <atomic>
+#include <fstream>
 #include <thread>
 
 #include "../service_io.hpp"
@@ -23,6 +24,7 @@ struct PlantFlags {
   double grace_ms = 20.0;
   double duration_s = 0.0;
   int truth_readers = 0;
+  std::string latency_out;
 };
 
 void add_plant_flags(CLI::App& app, PlantFlags& f) {
@@ -39,6 +41,9 @@ void add_plant_flags(CLI::App& app, PlantFlags& f) {
                  "topic are matched (the recorder), so that they miss nothing")
       ->check(CLI::Range(0, 100))
       ->capture_default_str();
+  app.add_option("--latency-out", f.latency_out,
+                 "at the end, write the loop latency and the period counts (the `latency` entry "
+                 "of metrics.json, docs/architecture.md \"Loop latency\") to this JSON file");
   app.add_option("--duration", f.duration_s,
                  "stop after this plant time, s (default: the scenario's; 0 without one: run "
                  "until SIGINT/SIGTERM)");
@@ -57,7 +62,7 @@ Readers subscribe(transport::Participant& p, PlantLoop& loop,
   Readers r;
   r.command = p.reader<msg::ActuatorCommand>(
       TopicId::actuator_command,
-      {.on_data = [&](const msg::ActuatorCommand& c) { loop.on_command(c); },
+      {.on_data = [&](const msg::ActuatorCommand& c) { loop.on_command(c, util::wall_clock_ns()); },
        .events = {.on_deadline_missed = [&](std::uint64_t total) { deadline_events = total; },
                   .on_liveliness_changed = {},
                   .on_matched = {}}});
@@ -82,6 +87,9 @@ int main(int argc, char** argv) {
     const auto scenario = load_scenario_if_given(o);
     if (f.substeps < 1) throw UsageError("--substeps must be at least 1");
     if (f.grace_ms < 0) throw UsageError("--grace-ms must not be negative");
+    if (!f.latency_out.empty() && !std::ofstream(f.latency_out)) {
+      throw UsageError("--latency-out: cannot write " + f.latency_out);
+    }
     const double rate = scenario ? scenario->control_rate_hz : f.rate_hz;
     if (!(rate > 0 && rate <= 20000)) throw UsageError("--rate must be in (0, 20000] Hz");
     const double dt = 1.0 / rate;
@@ -103,20 +111,23 @@ int main(int argc, char** argv) {
     auto meas_writer = participant->writer<msg::Measurement>(TopicId::measurement);
     auto truth_writer = participant->writer<msg::Truth>(TopicId::truth);
     auto state_writer = participant->writer<msg::PlantFaultState>(TopicId::plant_fault_state);
-    PlantLoop loop(
-        node,
-        {.publish =
-             [&](const model::PlantSample& y) {
-               meas_writer->write(measurement_message(y));
-               truth_writer->write(truth_message(vehicle, y));
-             },
-         .resend = [&](const model::PlantSample& y) { meas_writer->write(measurement_message(y)); },
-         .publish_state = [&](const msg::PlantFaultState& s) { state_writer->write(s); },
-         .wait_for_acks =
-             [&](std::chrono::nanoseconds timeout) {
-               return truth_writer->wait_for_acks(timeout) && meas_writer->wait_for_acks(timeout);
-             }},
-        lo);
+    PlantLoop loop(node,
+                   {.publish =
+                        [&](const model::PlantSample& y) {
+                          write_stamped(*meas_writer, measurement_message(y));
+                          truth_writer->write(truth_message(vehicle, y));
+                        },
+                    .resend =
+                        [&](const model::PlantSample& y) {
+                          write_stamped(*meas_writer, measurement_message(y));
+                        },
+                    .publish_state = [&](const msg::PlantFaultState& s) { state_writer->write(s); },
+                    .wait_for_acks =
+                        [&](std::chrono::nanoseconds timeout) {
+                          return truth_writer->wait_for_acks(timeout) &&
+                                 meas_writer->wait_for_acks(timeout);
+                        }},
+                   lo);
     std::atomic<std::uint64_t> deadline_events{0};
     const auto readers = subscribe(*participant, loop, deadline_events);
     spdlog::info("{} mode, {:.0f} Hz, {} steps{}, noise {}, seed {}", o.mode, rate, lo.steps,
@@ -140,6 +151,16 @@ int main(int argc, char** argv) {
     loop.run(stop);
     loop.publish_state();
     spdlog::info("{}, deadline events {}", loop.summary(), deadline_events.load());
+    const nlohmann::json latency = loop.latency_json();
+    spdlog::info("loop latency:\n{}", latency_table(latency));
+    if (!f.latency_out.empty()) {
+      std::ofstream out(f.latency_out);
+      out << latency.dump(1) << "\n";
+      if (!out) {
+        spdlog::error("cannot write {}", f.latency_out);
+        return kExitFailure;
+      }
+    }
     std::this_thread::sleep_for(200ms);  // let the last reliable samples go out
     return kExitOk;
   });

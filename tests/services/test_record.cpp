@@ -81,7 +81,7 @@ fs::path fresh_dir(const std::string& name) {
 TEST(RecordColumns, FollowTheFieldListsWithTheirUnits) {
   const std::vector<std::string> want = {
       "seq[-]",      "stamp_ns[ns]", "q[0][m|rad]", "q[1][m|rad]", "q[2][m|rad]", "q[3][m|rad]",
-      "q[4][m|rad]", "q[5][m|rad]",  "q[6][m|rad]", "q[7][m|rad]", "recv_ns[ns]"};
+      "q[4][m|rad]", "q[5][m|rad]",  "q[6][m|rad]", "q[7][m|rad]", "send_ns[ns]", "recv_ns[ns]"};
   EXPECT_EQ(record::topic_columns<msg::Measurement>(), want);
   const auto pong = record::topic_columns<msg::LatencyPong>();
   EXPECT_NE(std::find(pong.begin(), pong.end(), "payload.measurement_seq[-]"), pong.end());

@@ -3,8 +3,10 @@
 
 DIR is what amsys-sim --out wrote, or a recorder's folder with the same CSV layout (one file per
 signal group, first columns seq and t[s], every other column named with its unit). metrics.json
-is used when present. Writes DIR/fig_faults.png, fig_quadrotor.png, fig_joints.png,
-fig_task_space.png, fig_inputs.png and DIR/summary.md. Exit 0 ok, 2 bad usage or folder, 1 failure.
+is used when present; so is latency.json (the plant's loop latency, amsys-plant --latency-out),
+which goes into metrics.json under "latency" and into fig_latency.png. Writes DIR/fig_faults.png,
+fig_quadrotor.png, fig_joints.png, fig_task_space.png, fig_inputs.png, fig_latency.png and
+DIR/summary.md. Exit 0 ok, 2 bad usage or folder, 1 failure.
 """
 
 import argparse
@@ -197,6 +199,81 @@ def figure_inputs(plt, d, command, metrics):
     return out
 
 
+LATENCY_SERIES = [
+    ("loop", "loop: measurement publish -> command receipt (plant's clock)"),
+    ("plant_to_estimator", "plant -> estimator"),
+    ("estimator", "estimator (receipt -> send)"),
+    ("estimator_to_controller", "estimator -> controller"),
+    ("controller", "controller (receipt -> send)"),
+    ("controller_to_plant", "controller -> plant"),
+]
+
+
+def figure_latency(plt, d, latency):
+    """Histograms of the loop and of each hop, log-scaled counts, from the plant's bins."""
+    hist = latency.get("histograms", {})
+    rows = [(k, label) for k, label in LATENCY_SERIES if hist.get(k)]
+    if not rows:
+        return None
+    fig, axes = plt.subplots(len(rows), 1, figsize=(8, 1.7 * len(rows) + 0.8))
+    if len(rows) == 1:
+        axes = [axes]
+    for ax, (k, label) in zip(axes, rows):
+        bins = hist[k]
+        lo = [b[0] for b in bins]
+        width = [b[1] - b[0] for b in bins]
+        count = [b[2] for b in bins]
+        ax.bar(lo, count, width=width, align="edge", color="C0", log=True)
+        s = latency.get(k, {})
+        for q, style in (("p50_us", "-"), ("p99_us", "--"), ("p999_us", ":")):
+            if s.get(q) is not None:
+                ax.axvline(s[q], color="r", ls=style, lw=0.8, label=f"{q[:-3]} {s[q]:.1f} us")
+        ax.set_xscale("log")
+        ax.set_ylabel("count")
+        ax.set_title(label, fontsize=9)
+        ax.legend(fontsize=7, loc="upper right")
+        ax.grid(True, lw=0.3)
+    axes[-1].set_xlabel("latency [us]")
+    fig.tight_layout()
+    out = os.path.join(d, "fig_latency.png")
+    fig.savefig(out, dpi=110)
+    plt.close(fig)
+    return out
+
+
+def latency_lines(latency):
+    """The summary's latency section: the table per series, then the period counts."""
+    def cell(v):
+        return "-" if v is None else f"{v:.1f}"
+
+    lines = ["## Loop latency", "",
+             "Wall-clock stamps of each hop's writer and reader (docs/architecture.md, \"Loop latency\"); "
+             "the loop on the plant's clock alone.", "",
+             "| series | count | min µs | p50 µs | p90 µs | p99 µs | p99.9 µs | max µs |",
+             "|---|---|---|---|---|---|---|---|"]
+    for k, label in LATENCY_SERIES:
+        s = latency.get(k)
+        if not s:
+            continue
+        neg = f" ({s['negative']} negative: clocks not synchronised)" if s.get("negative") else ""
+        lines.append(f"| {label}{neg} | {s['count']} | {cell(s['min_us'])} | {cell(s['p50_us'])} | "
+                     f"{cell(s['p90_us'])} | {cell(s['p99_us'])} | {cell(s['p999_us'])} | {cell(s['max_us'])} |")
+    periods = latency.get("periods", 0)
+
+    def pct(n):
+        return f"{100.0 * n / periods:.3f} %" if periods else "-"
+
+    by = latency.get("without_fresh_command_by", {})
+    without = latency.get("periods_without_fresh_command", 0)
+    lines += ["", "| periods (first to last command) | without a fresh command | of them: command late | "
+              "not estimated | estimate not answered | command not received | holds |",
+              "|---|---|---|---|---|---|---|",
+              f"| {periods} | {without} ({pct(without)}) | {by.get('late', 0)} | {by.get('estimator', 0)} | "
+              f"{by.get('controller', 0)} | {by.get('controller_to_plant', 0)} | "
+              f"{latency.get('holds', 0)} ({pct(latency.get('holds', 0))}) |", ""]
+    return lines
+
+
 def fmt(v, scale=1.0, digits=2, unit=""):
     if v is None:
         return "not recovered"
@@ -265,6 +342,8 @@ def summary(d, metrics, figures):
             lines.append(f"| {i['actuator']} | {i['min']:.4f} | {i['max']:.4f} | {i['limit_min']:g} | "
                          f"{i['limit_max']:g} | {i['violations']} |")
         lines.append("")
+    if metrics and metrics.get("latency"):
+        lines += latency_lines(metrics["latency"])
     lines += ["## Figures", ""]
     for f in figures:
         lines.append(f"![{os.path.basename(f)}]({os.path.basename(f)})")
@@ -299,6 +378,20 @@ def main(argv):
             except json.JSONDecodeError as e:
                 raise UsageError(f"{mpath}: invalid JSON: {e}")
 
+    # The plant's loop latency goes into metrics.json under "latency" (the file stays the one
+    # place of a run's figures).
+    lpath = os.path.join(d, "latency.json")
+    if os.path.exists(lpath):
+        with open(lpath, "r", encoding="utf-8") as f:
+            try:
+                latency = json.load(f)
+            except json.JSONDecodeError as e:
+                raise UsageError(f"{lpath}: invalid JSON: {e}")
+        if metrics is not None:
+            metrics["latency"] = latency
+            with open(mpath, "w", encoding="utf-8") as f:
+                json.dump(metrics, f, indent=1)
+                f.write("\n")
     figures = []
     if not args.no_figures:
         import matplotlib
@@ -321,6 +414,10 @@ def main(argv):
             figures.append(figure_task_space(plt, d, truth, ref, metrics))
             if command is not None:
                 figures.append(figure_inputs(plt, d, command, metrics))
+            if metrics and metrics.get("latency"):
+                fl = figure_latency(plt, d, metrics["latency"])
+                if fl:
+                    figures.append(fl)
         except UsageError as e:
             raise UsageError(f"{d}: {e}")
     summary(d, metrics, figures)

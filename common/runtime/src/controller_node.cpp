@@ -11,7 +11,8 @@ ControllerService::ControllerService(std::shared_ptr<const control::ControllerDe
       plans_needed_(plans_needed),
       status_every_(static_cast<std::uint64_t>(std::max(1, status_every))) {}
 
-ControllerService::Answer ControllerService::on_estimate(const msg::StateEstimate& e) {
+ControllerService::Answer ControllerService::on_estimate(const msg::StateEstimate& e,
+                                                         std::int64_t receive_ns) {
   if (!all_finite(e.q) || !all_finite(e.qd) || !all_finite(e.q_measured)) {
     bad_estimates_.refuse("answering measurement {}: NaN or Inf", e.measurement_seq);
     return {};
@@ -34,6 +35,7 @@ ControllerService::Answer ControllerService::on_estimate(const msg::StateEstimat
   est.qd = to_vector<8>(e.qd);
   const control::ControllerOutput& out = controller_.step(in, est);
   cmd_ = command_message(steps_, e, out);
+  cmd_.estimate_receive_ns = receive_ns;
   answered_any_ = true;
   Answer a{&cmd_, nullptr};
   if (steps_ % status_every_ == 0) {

@@ -240,12 +240,22 @@ msg::StateEstimate estimate_message(std::uint64_t seq, const msg::Measurement& a
   m.q = to_array<8>(estimate.q);
   m.qd = to_array<8>(estimate.qd);
   m.q_measured = answered.q;
+  m.measurement_send_ns = answered.send_ns;  // the caller stamps the receipt and the send
   return m;
 }
 
 msg::ActuatorCommand command_message(std::uint64_t seq, const msg::StateEstimate& answered,
                                      const control::ControllerOutput& out) {
-  return msg::ActuatorCommand{seq, answered.stamp_ns, answered.measurement_seq, to_array<6>(out.u)};
+  msg::ActuatorCommand c{};
+  c.seq = seq;
+  c.stamp_ns = answered.stamp_ns;
+  c.measurement_seq = answered.measurement_seq;
+  c.u = to_array<6>(out.u);
+  c.estimate_seq = answered.seq;
+  c.measurement_send_ns = answered.measurement_send_ns;  // the caller stamps the receipt and send
+  c.measurement_receive_ns = answered.measurement_receive_ns;
+  c.estimate_send_ns = answered.send_ns;
+  return c;
 }
 
 msg::ControllerStatus status_message(std::uint64_t seq, const msg::StateEstimate& answered,

@@ -40,13 +40,16 @@ EstimatorService::EstimatorService(std::shared_ptr<const control::ControllerDesi
                                    bool lockstep)
     : design_(design), node_(std::move(design)), lockstep_(lockstep) {}
 
-const msg::StateEstimate* EstimatorService::process(const msg::Measurement& m) {
+const msg::StateEstimate* EstimatorService::process(const msg::Measurement& m,
+                                                    std::int64_t receive_ns) {
   const estimation::StateEstimate& est = node_.on_measurement(m.seq, to_vector<8>(m.q));
   out_ = estimate_message(published_++, m, est);
+  out_.measurement_receive_ns = receive_ns;
   return &out_;
 }
 
-const msg::StateEstimate* EstimatorService::on_measurement(const msg::Measurement& m) {
+const msg::StateEstimate* EstimatorService::on_measurement(const msg::Measurement& m,
+                                                           std::int64_t receive_ns) {
   if (!all_finite(m.q)) {
     bad_measurements_.refuse("seq {}: NaN or Inf in q", m.seq);
     return nullptr;
@@ -58,9 +61,10 @@ const msg::StateEstimate* EstimatorService::on_measurement(const msg::Measuremen
   }
   if (lockstep_ && !node_.ready_for(m.seq)) {
     pending_ = m;
+    pending_receive_ns_ = receive_ns;
     return nullptr;
   }
-  return process(m);
+  return process(m, receive_ns);
 }
 
 const msg::StateEstimate* EstimatorService::on_command(const msg::ActuatorCommand& c) {
@@ -75,7 +79,7 @@ const msg::StateEstimate* EstimatorService::on_command(const msg::ActuatorComman
   if (pending_ && node_.ready_for(pending_->seq)) {
     const msg::Measurement m = *pending_;
     pending_.reset();
-    return process(m);
+    return process(m, pending_receive_ns_);
   }
   return nullptr;
 }

@@ -15,7 +15,7 @@ using namespace std::chrono_literals;
 PlantLoop::PlantLoop(PlantNode& node, PlantPort port, PlantLoopOptions options)
     : node_(node), port_(std::move(port)), options_(options) {}
 
-void PlantLoop::on_command(const msg::ActuatorCommand& c) {
+void PlantLoop::on_command(const msg::ActuatorCommand& c, std::int64_t receive_ns) {
   std::lock_guard lock(mutex_);
   if (options_.lockstep && !started_) {
     ++counts_.stale_commands;  // no measurement is out yet: it answers none of this run
@@ -37,6 +37,9 @@ void PlantLoop::on_command(const msg::ActuatorCommand& c) {
     case Verdict::accepted:
       break;
   }
+  // Late: the plant has published a newer measurement since (realtime), so the period this
+  // command answered went without it.
+  latency_.on_command(c, receive_ns, c.measurement_seq < node_.last().seq);
   if (!options_.lockstep || lockstep_done()) return;
   // Lockstep: the answer to the measurement out there. Step and publish the next one here, in
   // the thread that brought the command, unless the plant's thread must first wait for the
@@ -100,6 +103,7 @@ void PlantLoop::publish_state_locked() {
 void PlantLoop::step_and_publish(bool use_failsafe) {
   node_.step(node_.plant().time(), use_failsafe);
   ++counts_.steps;
+  latency_.end_period();
   const std::int64_t t_ns = node_.last().stamp_ns;
   if (node_.state_changed() || t_ns - last_state_ns_ >= 100'000'000) {
     publish_state_locked();
@@ -206,6 +210,14 @@ std::string PlantLoop::summary() const {
       1e-9 * static_cast<double>(n.ack_wait_ns), node_.refused_commands(), node_.missed_deadlines(),
       node_.failsafe_entries(), n.overruns, n.lockstep_misses, n.resends, n.ack_timeouts,
       future_commands_.count());
+}
+
+nlohmann::json PlantLoop::latency_json() const {
+  std::lock_guard lock(mutex_);
+  nlohmann::json j = latency_.to_json();
+  j["holds"] = node_.missed_deadlines();
+  j["overruns"] = counts_.overruns;
+  return j;
 }
 
 PlantLoopCounts PlantLoop::counts() const {

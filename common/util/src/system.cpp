@@ -19,6 +19,12 @@ std::int64_t monotonic_ns() {
   return static_cast<std::int64_t>(ts.tv_sec) * 1000000000LL + ts.tv_nsec;
 }
 
+std::int64_t wall_clock_ns() {
+  timespec ts{};
+  clock_gettime(CLOCK_REALTIME, &ts);
+  return static_cast<std::int64_t>(ts.tv_sec) * 1000000000LL + ts.tv_nsec;
+}
+
 void pin_to_cpu(int core) {
   const int cores = static_cast<int>(std::thread::hardware_concurrency());
   if (core < 0 || (cores > 0 && core >= cores)) {

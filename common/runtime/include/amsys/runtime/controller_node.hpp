@@ -30,7 +30,9 @@ class ControllerService {
     const msg::ActuatorCommand* command = nullptr;  // nullptr: nothing to publish
     const msg::ControllerStatus* status = nullptr;
   };
-  Answer on_estimate(const msg::StateEstimate& e);
+  // `receive_ns`: the estimate's receipt on the wall clock, carried in the command for the loop
+  // latency (0: not measured); the caller stamps send_ns at the write.
+  Answer on_estimate(const msg::StateEstimate& e, std::int64_t receive_ns = 0);
 
   const control::Controller& controller() const { return controller_; }
   const control::ControllerOutput& output() const { return controller_.output(); }

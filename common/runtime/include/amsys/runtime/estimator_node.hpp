@@ -55,8 +55,10 @@ class EstimatorService {
  public:
   EstimatorService(std::shared_ptr<const control::ControllerDesign> design, bool lockstep);
 
-  // The estimate to publish in answer, or nullptr.
-  const msg::StateEstimate* on_measurement(const msg::Measurement& m);
+  // The estimate to publish in answer, or nullptr. `receive_ns`: the measurement's receipt on the
+  // wall clock, carried in the estimate for the loop latency (0: not measured); the caller
+  // stamps send_ns at the write.
+  const msg::StateEstimate* on_measurement(const msg::Measurement& m, std::int64_t receive_ns = 0);
   const msg::StateEstimate* on_command(const msg::ActuatorCommand& c);
 
   std::uint64_t published() const { return published_; }
@@ -65,12 +67,13 @@ class EstimatorService {
   std::uint64_t refused_commands() const { return bad_commands_.count(); }
 
  private:
-  const msg::StateEstimate* process(const msg::Measurement& m);
+  const msg::StateEstimate* process(const msg::Measurement& m, std::int64_t receive_ns);
 
   std::shared_ptr<const control::ControllerDesign> design_;
   EstimatorNode node_;
   bool lockstep_;
   std::optional<msg::Measurement> pending_;
+  std::int64_t pending_receive_ns_ = 0;
   msg::StateEstimate out_{};
   std::uint64_t published_ = 0, duplicates_ = 0;
   RefusalCounter bad_measurements_{"measurement"}, bad_commands_{"actuator command"};

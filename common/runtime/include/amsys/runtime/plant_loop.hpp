@@ -21,6 +21,7 @@
 #include <mutex>
 #include <string>
 
+#include "amsys/runtime/loop_latency.hpp"
 #include "amsys/runtime/plant_node.hpp"
 #include "amsys/runtime/refusals.hpp"
 #include "amsys/transport/messages.hpp"
@@ -68,8 +69,9 @@ class PlantLoop {
   // under its mutex.
   PlantLoop(PlantNode& node, PlantPort port, PlantLoopOptions options);
 
-  // From the command reader's thread.
-  void on_command(const msg::ActuatorCommand& c);
+  // From the command reader's thread; `receive_ns`: its receipt on the wall clock
+  // (util::wall_clock_ns), for the loop latency (0: not measured).
+  void on_command(const msg::ActuatorCommand& c, std::int64_t receive_ns = 0);
   void on_fault(const msg::FaultCommand& f);
   void on_payload(const msg::PayloadEvent& p);
 
@@ -85,6 +87,9 @@ class PlantLoop {
   void publish_state();
   // The plant's last words: where it stopped and what it counted.
   std::string summary() const;
+  // The loop latency and the period counts (LoopLatency::to_json) with the holds (missed command
+  // deadlines) and the overruns: the `latency` entry of metrics.json.
+  nlohmann::json latency_json() const;
 
  private:
   void run_lockstep(const std::function<bool()>& stop);
@@ -101,6 +106,7 @@ class PlantLoop {
   std::condition_variable cv_;
   PlantLoopCounts counts_;
   FailsafeLog failsafe_log_;
+  LoopLatency latency_;
   // Refused commands, counted and logged (the plant node counts the invalid ones too).
   RefusalCounter invalid_commands_{"command"};
   RefusalCounter future_commands_{"command answering no measurement of this plant"};

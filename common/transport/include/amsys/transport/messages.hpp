@@ -25,21 +25,31 @@ using Text64 = std::array<char, 64>;
 #define AMSYS_MEASUREMENT_FIELDS(F) \
   F(std::uint64_t, seq, "-")        \
   F(std::int64_t, stamp_ns, "ns")   \
-  F(F64x8, q, "m|rad")
+  F(F64x8, q, "m|rad")              \
+  F(std::int64_t, send_ns, "ns")
 
-#define AMSYS_STATE_ESTIMATE_FIELDS(F)   \
-  F(std::uint64_t, seq, "-")             \
-  F(std::int64_t, stamp_ns, "ns")        \
-  F(std::uint64_t, measurement_seq, "-") \
-  F(F64x8, q, "m|rad")                   \
-  F(F64x8, qd, "m/s|rad/s")              \
-  F(F64x8, q_measured, "m|rad")
+#define AMSYS_STATE_ESTIMATE_FIELDS(F)          \
+  F(std::uint64_t, seq, "-")                    \
+  F(std::int64_t, stamp_ns, "ns")               \
+  F(std::uint64_t, measurement_seq, "-")        \
+  F(F64x8, q, "m|rad")                          \
+  F(F64x8, qd, "m/s|rad/s")                     \
+  F(F64x8, q_measured, "m|rad")                 \
+  F(std::int64_t, measurement_send_ns, "ns")    \
+  F(std::int64_t, measurement_receive_ns, "ns") \
+  F(std::int64_t, send_ns, "ns")
 
-#define AMSYS_ACTUATOR_COMMAND_FIELDS(F) \
-  F(std::uint64_t, seq, "-")             \
-  F(std::int64_t, stamp_ns, "ns")        \
-  F(std::uint64_t, measurement_seq, "-") \
-  F(F64x6, u, "N|N*m")
+#define AMSYS_ACTUATOR_COMMAND_FIELDS(F)        \
+  F(std::uint64_t, seq, "-")                    \
+  F(std::int64_t, stamp_ns, "ns")               \
+  F(std::uint64_t, measurement_seq, "-")        \
+  F(F64x6, u, "N|N*m")                          \
+  F(std::uint64_t, estimate_seq, "-")           \
+  F(std::int64_t, measurement_send_ns, "ns")    \
+  F(std::int64_t, measurement_receive_ns, "ns") \
+  F(std::int64_t, estimate_send_ns, "ns")       \
+  F(std::int64_t, estimate_receive_ns, "ns")    \
+  F(std::int64_t, send_ns, "ns")
 
 #define AMSYS_CONTROLLER_STATUS_FIELDS(F)   \
   F(std::uint64_t, seq, "-")                \

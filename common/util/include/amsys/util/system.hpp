@@ -8,6 +8,11 @@ namespace amsys::util {
 // Monotonic clock in integer nanoseconds.
 std::int64_t monotonic_ns();
 
+// Wall clock (CLOCK_REALTIME) in integer nanoseconds: the send and receive stamps of the loop
+// latency (docs/architecture.md, "Loop latency"). The clock that chrony or PTP keeps in step
+// across hosts; the loop figure compares two readings of the plant's own and needs no such sync.
+std::int64_t wall_clock_ns();
+
 // Pins the calling thread to one CPU core; throws std::runtime_error naming the core on failure.
 void pin_to_cpu(int core);
 
