@@ -11,3 +11,10 @@ if(TARGET amsys-record AND TARGET amsys-topic)
   add_dependencies(test_latency_run amsys-plant amsys-estimator amsys-planner amsys-controller
     amsys-supervisor amsys-record amsys-topic)
 endif()
+if(TARGET amsys-latency)
+  amsys_add_gtest(test_latency_loop LABEL latency SERIAL TIMEOUT 120
+    SOURCES test_latency_loop.cpp LIBS nlohmann_json::nlohmann_json)
+  target_compile_definitions(test_latency_loop PRIVATE ${latency_run_defs})
+  add_dependencies(test_latency_loop amsys-latency amsys-plant amsys-estimator amsys-planner
+    amsys-controller amsys-supervisor)
+endif()

@@ -2,6 +2,8 @@
 // own DDS vendor, with the control path's real Measurement and ActuatorCommand as payload.
 // amsys-latency wakeup: how late a periodic thread wakes up on this machine (no DDS), the floor
 // under every missed deadline of the realtime loop.
+// amsys-latency loop: the five services' realtime loop alone; the plant's loop latency table
+// (latency_loop.hpp).
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -21,6 +23,7 @@
 #include "amsys/util/logging.hpp"
 #include "amsys/util/signals.hpp"
 #include "amsys/util/system.hpp"
+#include "latency_loop.hpp"
 
 namespace {
 
@@ -237,6 +240,14 @@ int run_ping(const util::CommonOptions& o, const PingOptions& p, const char* sel
   return r.rtt_us.empty() ? kExitFailure : kExitOk;
 }
 
+// This executable's path (the services are next to it).
+std::string fs_self() {
+  char buf[4096];
+  const ssize_t n = readlink("/proc/self/exe", buf, sizeof buf - 1);
+  if (n <= 0) throw std::runtime_error("cannot read /proc/self/exe");
+  return std::string(buf, static_cast<std::size_t>(n));
+}
+
 struct WakeupOptions {
   double period_us = 1000.0;
   long count = 10000;
@@ -314,8 +325,8 @@ int run_wakeup(const WakeupOptions& w) {
 
 int main(int argc, char** argv) {
   CLI::App app{
-      "DDS round-trip latency between two pinned processes (ping), and the machine's timer "
-      "wake-up lateness (wakeup).",
+      "DDS round-trip latency between two pinned processes (ping), the five services' loop "
+      "latency (loop), and the machine's timer wake-up lateness (wakeup).",
       "amsys-latency"};
   app.require_subcommand(1);
   app.fallthrough();
@@ -364,9 +375,18 @@ int main(int argc, char** argv) {
       ->capture_default_str();
   wakeup->add_option("--json", wk.json_file, "also write the figures as JSON to FILE");
 
+  latency::LoopOptions lo;
+  auto* loop = app.add_subcommand(
+      "loop",
+      "the five services' realtime loop alone (no scenario) on the vendors and cores of a "
+      "deployment; prints the plant's loop latency per hop and the periods without a fresh "
+      "command, as in a run's metrics.json");
+  latency::add_loop_options(*loop, lo);
+
   return util::run_main(app, argc, argv, options, [&]() -> int {
     util::install_shutdown_handlers();
     if (*wakeup) return run_wakeup(wk);
+    if (*loop) return latency::run_loop(lo, options.domain, fs_self());
     make_participant_config("", options.domain, "", "amsys-latency");
     if (*pong) return run_pong(options, pong_cpu, pong_rt);
     return run_ping(options, p, argv[0]);
