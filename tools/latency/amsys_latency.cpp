@@ -43,6 +43,7 @@ struct PingOptions {
   int pong_cpu = 1;
   std::string json_file;
   bool realtime = false;
+  bool no_idle = false;
 };
 
 double percentile(const std::vector<double>& sorted, double p) {
@@ -53,9 +54,18 @@ double percentile(const std::vector<double>& sorted, double p) {
   return sorted[lo] + (rank - static_cast<double>(lo)) * (sorted[hi] - sorted[lo]);
 }
 
-int run_pong(const util::CommonOptions& o, int cpu, bool realtime) {
+// --no-idle: /dev/cpu_dma_latency at 0 for this process's life, as the services' flag.
+void hold_no_idle(bool no_idle) {
+  std::string why;
+  if (no_idle && !util::try_hold_cpu_dma_latency_zero(why)) {
+    std::fprintf(stderr, "amsys-latency: --no-idle: %s\n", why.c_str());
+  }
+}
+
+int run_pong(const util::CommonOptions& o, int cpu, bool realtime, bool no_idle) {
   util::pin_to_cpu(cpu);  // before DDS starts its threads, so they inherit the core
   if (realtime) util::try_realtime_priority(80);
+  hold_no_idle(no_idle);
   auto participant =
       Participant::create(make_participant_config(o.dds, o.domain, "", "amsys-latency-pong"));
   auto writer = participant->writer<msg::LatencyPong>(TopicId::latency_pong);
@@ -102,6 +112,7 @@ pid_t start_pong(const util::CommonOptions& o, const PingOptions& p, const char*
         self,           "pong",  "--dds",     p.pong_dds.c_str(), "--domain",
         domain.c_str(), "--cpu", cpu.c_str(), "--log-level",      o.log_level.c_str()};
     if (p.realtime) args.push_back("--realtime");
+    if (p.no_idle) args.push_back("--no-idle");
     args.push_back(nullptr);
     execv("/proc/self/exe", const_cast<char* const*>(args.data()));
     _exit(127);
@@ -223,6 +234,7 @@ int run_ping(const util::CommonOptions& o, const PingOptions& p, const char* sel
   if (p.realtime && !util::try_realtime_priority(80)) {
     std::fprintf(stderr, "amsys-latency: SCHED_FIFO not permitted; running without it\n");
   }
+  hold_no_idle(p.no_idle);
   auto participant =
       Participant::create(make_participant_config(p.ping_dds, o.domain, "", "amsys-latency-ping"));
   auto writer = participant->writer<msg::LatencyPing>(TopicId::latency_ping);
@@ -350,13 +362,17 @@ int main(int argc, char** argv) {
   ping->add_option("--pong-cpu", p.pong_cpu, "core of the pong process")->capture_default_str();
   ping->add_option("--json", p.json_file, "also write the figures as JSON to FILE");
   ping->add_flag("--realtime", p.realtime, "try SCHED_FIFO priority 80 on both sides");
+  ping->add_flag("--no-idle", p.no_idle,
+                 "hold /dev/cpu_dma_latency at 0 on both sides (as the services' --no-idle)");
 
   int pong_cpu = 1;
   bool pong_rt = false;
+  bool pong_no_idle = false;
   auto* pong = app.add_subcommand("pong", "the answering side (started by ping)");
   pong->add_option("--dds", options.dds, "vendor: fastdds or cyclonedds");
   pong->add_option("--cpu", pong_cpu, "core")->capture_default_str();
   pong->add_flag("--realtime", pong_rt, "try SCHED_FIFO");
+  pong->add_flag("--no-idle", pong_no_idle, "hold /dev/cpu_dma_latency at 0");
   pong->group("");  // internal: not listed in --help
 
   WakeupOptions wk;
@@ -388,7 +404,7 @@ int main(int argc, char** argv) {
     if (*wakeup) return run_wakeup(wk);
     if (*loop) return latency::run_loop(lo, options.domain, fs_self());
     make_participant_config("", options.domain, "", "amsys-latency");
-    if (*pong) return run_pong(options, pong_cpu, pong_rt);
+    if (*pong) return run_pong(options, pong_cpu, pong_rt, pong_no_idle);
     return run_ping(options, p, argv[0]);
   });
 }

@@ -28,6 +28,9 @@ void add_service_options(CLI::App& app, ServiceOptions& o, bool scenario, bool v
                  "scheduling); 0: normal scheduling; not applied in lockstep mode")
       ->check(CLI::Range(0, 99))
       ->capture_default_str();
+  app.add_flag("--no-idle", o.no_idle,
+               "hold /dev/cpu_dma_latency at 0 while the service runs: no core sleeps deeper "
+               "than polling (needs root; refused: a warning)");
   if (scenario) app.add_option("--scenario", o.scenario, "scenario file (deploy/scenarios/*.yaml)");
   if (vehicle) {
     app.add_option("--vehicle", o.vehicle,
@@ -56,6 +59,14 @@ std::optional<planning::Scenario> load_scenario_if_given(const ServiceOptions& o
 }
 
 void apply_scheduling(const ServiceOptions& o) {
+  if (o.no_idle) {
+    std::string why;
+    if (util::try_hold_cpu_dma_latency_zero(why)) {
+      spdlog::info("--no-idle: /dev/cpu_dma_latency held at 0");
+    } else {
+      spdlog::warn("--no-idle: {}; idle states stay as they are", why);
+    }
+  }
   if (o.cpu >= 0) {
     const int cores = static_cast<int>(std::thread::hardware_concurrency());
     if (cores > 0 && o.cpu >= cores) {

@@ -1,8 +1,10 @@
 #include "amsys/util/system.hpp"
 
+#include <fcntl.h>
 #include <pthread.h>
 #include <sched.h>
 #include <sys/mman.h>
+#include <unistd.h>
 
 #include <cerrno>
 #include <cstdlib>
@@ -51,6 +53,24 @@ bool try_lock_memory(std::string& why) {
   if (mlockall(MCL_CURRENT | MCL_FUTURE) == 0) return true;
   why = std::strerror(errno);
   return false;
+}
+
+bool try_hold_cpu_dma_latency_zero(std::string& why) {
+  static int fd = -1;  // left open on purpose: the request lasts as long as the file is open
+  if (fd >= 0) return true;
+  const int f = open("/dev/cpu_dma_latency", O_WRONLY | O_CLOEXEC);
+  if (f < 0) {
+    why = std::string("/dev/cpu_dma_latency: ") + std::strerror(errno);
+    return false;
+  }
+  const std::int32_t zero = 0;
+  if (write(f, &zero, sizeof zero) != static_cast<ssize_t>(sizeof zero)) {
+    why = std::string("/dev/cpu_dma_latency: ") + std::strerror(errno);
+    close(f);
+    return false;
+  }
+  fd = f;
+  return true;
 }
 
 std::string env_or(const char* name, const std::string& fallback) {

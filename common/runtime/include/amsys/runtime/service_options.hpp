@@ -18,12 +18,14 @@ struct ServiceOptions {
   std::string scenario;           // scenario file (times, goals, events, seed)
   std::string vehicle;            // vehicle.yaml; empty: the shipped one
   std::string profile = control::kDefaultProfile;
-  int cpu = -1;         // --cpu: pin the service (and the DDS threads it starts) to this core
-  int rt_priority = 0;  // --rt-priority: SCHED_FIFO priority 1..99; 0: normal scheduling
+  int cpu = -1;          // --cpu: pin the service (and the DDS threads it starts) to this core
+  int rt_priority = 0;   // --rt-priority: SCHED_FIFO priority 1..99; 0: normal scheduling
+  bool no_idle = false;  // --no-idle: hold /dev/cpu_dma_latency at 0 for the process's life
   bool lockstep() const { return mode == "lockstep"; }
 };
 
-// --dds, --domain, --dds-interface, --log-level, --mode, --cpu, --rt-priority, and (when asked)
+// --dds, --domain, --dds-interface, --log-level, --mode, --cpu, --rt-priority, --no-idle, and (when
+// asked)
 // --scenario, --vehicle, --config (controller.yaml) with --profile.
 void add_service_options(CLI::App& app, ServiceOptions& o, bool scenario, bool vehicle,
                          bool controller);
@@ -33,9 +35,10 @@ model::VehicleParams load_vehicle(const ServiceOptions& o, const char* argv0);
 control::ControllerProfile load_profile(const ServiceOptions& o, const char* argv0);
 std::optional<planning::Scenario> load_scenario_if_given(const ServiceOptions& o);
 
-// Applies --cpu and --rt-priority to the calling thread; call it before the participant is
-// created so the DDS threads inherit both. A refused SCHED_FIFO is logged as a warning (normal
-// scheduling goes on); a core this machine does not have is a UsageError.
+// Applies --cpu, --rt-priority and --no-idle to the calling thread (the process, for --no-idle);
+// call it before the participant is created so the DDS threads inherit both. A refused SCHED_FIFO
+// is logged as a warning (normal scheduling goes on); a core this machine does not have is a
+// UsageError.
 void apply_scheduling(const ServiceOptions& o);
 
 }  // namespace amsys::runtime

@@ -25,6 +25,12 @@ bool try_realtime_priority(int priority);
 // CAP_IPC_LOCK).
 bool try_lock_memory(std::string& why);
 
+// Tries to hold /dev/cpu_dma_latency at 0 us for the rest of the process's life (the kernel's
+// PM QoS: no core enters an idle state deeper than polling while the file stays open), so that a
+// wake-up does not first leave a deep idle state. Returns false with the reason in `why` (no such
+// file, not permitted).
+bool try_hold_cpu_dma_latency_zero(std::string& why);
+
 // Environment variable or `fallback` when unset or empty.
 std::string env_or(const char* name, const std::string& fallback);
 
