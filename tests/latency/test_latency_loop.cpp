@@ -1,7 +1,13 @@
 // `amsys-latency loop` for 2 s on each vendor pairing of the loop's three hops, over both vendors
-// on loopback (domains 131-134). Sanity of the figures only: how fast the loop is, is for the
-// benchmarks (docs/benchmarks.md, "Loop latency").
+// on loopback (domains 131-134); the vendors' threads under --cpu and --rt-priority (136-137).
+// Sanity of the figures only: how fast the loop is, is for the benchmarks (docs/benchmarks.md,
+// "Loop latency").
 #include <gtest/gtest.h>
+#include <sched.h>
+#include <signal.h>
+
+#include <chrono>
+#include <thread>
 
 #include "../transport/process.hpp"
 #include "latency_checks.hpp"
@@ -68,5 +74,56 @@ TEST(LatencyLoop, BadUsageIsOneLineAndExitTwo) {
   EXPECT_EQ(d.exit_code, 2) << d.out;
   EXPECT_NE(d.out.find("no such file"), std::string::npos) << d.out;
 }
+
+}  // namespace
+
+namespace {
+
+// The vendors' own threads (Cyclone's recv, tev, dq.*, gc; Fast DDS's receive and event threads)
+// are started after --cpu and --rt-priority are applied, so they must have inherited both: a
+// receive thread left at normal priority on another core would put the loop back at the mercy of
+// every other process (domains 136-137).
+class VendorThreads : public ::testing::TestWithParam<const char*> {};
+
+TEST_P(VendorThreads, FollowTheServicesPriorityAndCore) {
+  const int domain = std::string(GetParam()) == "fastdds" ? 136 : 137;
+  const fs::path dir = fresh_dir(std::string("vendor_threads_") + GetParam());
+  test::Child plant(
+      {test::bin("amsys-plant"), "--dds", GetParam(), "--domain", std::to_string(domain),
+       "--rt-priority", "80", "--cpu", "1", "--duration", "3", "--log-level", "info"},
+      (dir / "plant.log").string());
+  ASSERT_TRUE(test::wait_for_line((dir / "plant.log").string(), "realtime mode", 10))
+      << "the plant did not start";
+  if (test::file_has_line((dir / "plant.log").string(), "SCHED_FIFO not permitted")) {
+    plant.signal(SIGTERM);
+    GTEST_SKIP() << "SCHED_FIFO is not permitted here";
+  }
+  std::this_thread::sleep_for(std::chrono::milliseconds(500));  // the vendor's threads are up
+  std::size_t threads = 0;
+  for (const auto& t : fs::directory_iterator("/proc/" + std::to_string(plant.pid()) + "/task")) {
+    const pid_t tid = std::stoi(t.path().filename().string());
+    std::ifstream comm(t.path() / "comm");
+    std::string name;
+    std::getline(comm, name);
+    SCOPED_TRACE(name);
+    EXPECT_EQ(sched_getscheduler(tid), SCHED_FIFO);
+    sched_param p{};
+    ASSERT_EQ(sched_getparam(tid, &p), 0);
+    EXPECT_EQ(p.sched_priority, 80);
+    cpu_set_t set;
+    ASSERT_EQ(sched_getaffinity(tid, sizeof set, &set), 0);
+    EXPECT_EQ(CPU_COUNT(&set), 1);
+    EXPECT_TRUE(CPU_ISSET(1, &set));
+    ++threads;
+  }
+  std::printf("%s: %zu threads, all SCHED_FIFO 80 on core 1\n", GetParam(), threads);
+  EXPECT_GE(threads, 4u) << "the vendor's threads were not there";
+  EXPECT_EQ(plant.wait(), 0);
+}
+
+INSTANTIATE_TEST_SUITE_P(Vendors, VendorThreads, ::testing::Values("fastdds", "cyclonedds"),
+                         [](const ::testing::TestParamInfo<const char*>& i) {
+                           return std::string(i.param);
+                         });
 
 }  // namespace
