@@ -30,6 +30,7 @@ packages=(
   libgtest-dev libgmock-dev libbenchmark-dev
   libfastrtps-dev fastddsgen cyclonedds-dev cyclonedds-tools
   python3 python3-matplotlib iproute2 procps
+  stress-ng  # tools/bench/latency-vs-ddsperf.sh --load: a CPU hog per core, bounded
 )
 
 missing=()
