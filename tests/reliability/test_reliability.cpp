@@ -742,7 +742,8 @@ TEST_P(RecorderKilled, BySigkillItsCsvIsValidUpToTheLastCompleteRow) {
     return static_cast<std::size_t>(std::count(l.begin(), l.end(), ',')) + 1;
   };
   const std::size_t width = columns(lines[0]);
-  EXPECT_EQ(width, 11u) << lines[0];
+  // The Measurement's columns as the recorder writes them, send_ns (the loop latency's stamp) last.
+  EXPECT_EQ(width, 12u) << lines[0];
   for (std::size_t i = 1; i < lines.size(); ++i) {
     ASSERT_EQ(columns(lines[i]), width) << "row " << i << ": " << lines[i];
     ASSERT_EQ(std::strtod(lines[i].c_str(), nullptr), static_cast<double>(i - 1))
