@@ -4,3 +4,7 @@ foreach(dir util model control transport services)
     add_subdirectory(${dir})
   endif()
 endforeach()
+
+# The two-host bench and the launcher across hosts (label deploy): shell tests, docs/benchmarks.md
+# ("Build and CI") gives each one's cost.
+add_subdirectory(deploy)
