@@ -30,6 +30,7 @@ packages=(
   libgtest-dev libgmock-dev libbenchmark-dev
   libfastrtps-dev fastddsgen cyclonedds-dev cyclonedds-tools
   python3 python3-matplotlib iproute2 procps
+  nftables openssh-client openssh-server
 )
 
 missing=()
@@ -43,8 +44,26 @@ if [ "${#missing[@]}" -gt 0 ]; then
   sudo_cmd=()
   if [ "$(id -u)" -ne 0 ]; then sudo_cmd=(sudo); fi
   export DEBIAN_FRONTEND=noninteractive
+  # openssh-server is for the deploy tests, which start their own sshd inside a bench namespace;
+  # the system's ssh service must never run because of amsys (no port 22 opened by installing
+  # it): /etc/ssh/sshd_not_to_be_run keeps Debian's ssh unit and init script from starting it,
+  # now and at every boot, and a policy-rc.d answering 101 keeps the package's postinst from
+  # starting it while installing (where there is no policy-rc.d already).
+  policy=""
+  if [[ " ${missing[*]} " == *" openssh-server "* ]]; then
+    "${sudo_cmd[@]}" mkdir -p /etc/ssh
+    "${sudo_cmd[@]}" touch /etc/ssh/sshd_not_to_be_run
+    if [ ! -e /usr/sbin/policy-rc.d ]; then
+      policy=/usr/sbin/policy-rc.d
+      printf '#!/bin/sh\nexit 101\n' | "${sudo_cmd[@]}" tee "$policy" >/dev/null
+      "${sudo_cmd[@]}" chmod 755 "$policy"
+    fi
+  fi
   "${sudo_cmd[@]}" apt-get update -qq
-  "${sudo_cmd[@]}" apt-get install -y -qq --no-install-recommends "${missing[@]}"
+  status=0
+  "${sudo_cmd[@]}" apt-get install -y -qq --no-install-recommends "${missing[@]}" || status=$?
+  [ -z "$policy" ] || "${sudo_cmd[@]}" rm -f "$policy"
+  [ "$status" -eq 0 ] || exit "$status"
 fi
 
 [ "$do_build" -eq 1 ] || exit 0
