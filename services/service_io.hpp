@@ -36,7 +36,7 @@ inline std::unique_ptr<transport::Participant> make_participant(const ServiceOpt
                                                                 double control_period_s) {
   apply_scheduling(o);
   transport::ParticipantConfig config = transport::make_participant_config(
-      o.common.dds, o.common.domain, o.common.dds_interface, name);
+      o.common.dds, o.common.domain, o.common.dds_interface, name, o.common.dds_peers);
   config.mode = o.lockstep() ? transport::LoopMode::lockstep : transport::LoopMode::realtime;
   config.control_period = std::chrono::nanoseconds(util::nanoseconds(control_period_s));
   return transport::Participant::create(config);

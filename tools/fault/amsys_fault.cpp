@@ -182,8 +182,8 @@ int run_command(FaultFlags& f, const util::CommonOptions& options,
   util::install_shutdown_handlers();
   // Everything is checked before any DDS entity exists: a bad value publishes nothing.
   const double timeout_s = fault::parse_timeout(timeout_text);
-  const ParticipantConfig config =
-      make_participant_config(options.dds, options.domain, options.dds_interface, "amsys-fault");
+  const ParticipantConfig config = make_participant_config(
+      options.dds, options.domain, options.dds_interface, "amsys-fault", options.dds_peers);
   if (*f.status) return show_status(config, timeout_s, f.json);
   const std::uint32_t id = fault::random_command_id();
   if (*f.inject) {

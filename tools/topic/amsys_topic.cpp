@@ -36,7 +36,7 @@ TopicId topic_arg(const std::string& name) {
 
 std::unique_ptr<Participant> open(const util::CommonOptions& o, const std::string& lockstep) {
   ParticipantConfig config =
-      make_participant_config(o.dds, o.domain, o.dds_interface, "amsys-topic");
+      make_participant_config(o.dds, o.domain, o.dds_interface, "amsys-topic", o.dds_peers);
   if (lockstep == "lockstep") config.mode = LoopMode::lockstep;
   return Participant::create(config);
 }
@@ -232,7 +232,8 @@ int main(int argc, char** argv) {
     util::install_shutdown_handlers();
     if (*list) return cmd_list(options, list_wait);
     // Validate everything before touching DDS.
-    make_participant_config(options.dds, options.domain, options.dds_interface, "amsys-topic");
+    make_participant_config(options.dds, options.domain, options.dds_interface, "amsys-topic",
+                            options.dds_peers);
     const TopicId id = topic_arg(topic);
     if (*echo) return cmd_echo(options, id, count, json, timeout, mode);
     if (*hz) return cmd_hz(options, id, window, count);

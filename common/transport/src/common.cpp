@@ -1,3 +1,4 @@
+#include <cctype>
 #include <thread>
 
 #include "amsys/transport/transport.hpp"
@@ -17,9 +18,48 @@ std::string_view vendor_name(Vendor vendor) {
   return vendor == Vendor::fastdds ? "fastdds" : "cyclonedds";
 }
 
+std::vector<std::string> parse_peers(const std::string& text) {
+  std::vector<std::string> peers;
+  std::string item;
+  const auto flush = [&] {
+    const auto b = item.find_first_not_of(" \t");
+    const auto e = item.find_last_not_of(" \t");
+    if (b != std::string::npos) {
+      const std::string peer = item.substr(b, e - b + 1);
+      for (const char c : peer) {
+        if (!std::isalnum(static_cast<unsigned char>(c)) && c != '.' && c != '-') {
+          throw UsageError("peer '" + peer + "': an IPv4 address or a host name");
+        }
+      }
+      peers.push_back(peer);
+    }
+    item.clear();
+  };
+  for (const char c : text) {
+    if (c == ';' || c == ',') {
+      flush();
+    } else {
+      item += c;
+    }
+  }
+  flush();
+  return peers;
+}
+
 ParticipantConfig make_participant_config(const std::string& dds_flag, int domain,
-                                          const std::string& interface, const std::string& name) {
+                                          const std::string& interface, const std::string& name,
+                                          const std::string& peers) {
   ParticipantConfig config;
+  if (!peers.empty()) {
+    config.peers = parse_peers(peers);
+  } else {
+    const std::string env_peers = util::env_or("AMSYS_STATIC_PEERS", "");
+    try {
+      config.peers = parse_peers(env_peers);
+    } catch (const UsageError& e) {
+      throw UsageError(std::string("AMSYS_STATIC_PEERS: ") + e.what());
+    }
+  }
   const std::string env = util::env_or("AMSYS_DDS", "");
   if (!dds_flag.empty()) {
     config.vendor = parse_vendor(dds_flag);

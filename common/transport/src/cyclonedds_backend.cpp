@@ -88,16 +88,25 @@ void map_qos(dds_qos_t* q, const QosPolicy& qos) {
 std::string make_config(const ParticipantConfig& config) {
   const InterfaceAddress itf = resolve_interface(config.interface);
   const bool loopback = config.interface.empty();
+  // Static peers: unicast discovery to them only (docs/architecture.md, "Discovery without
+  // multicast").
+  const bool unicast = loopback || !config.peers.empty();
   std::string xml = "<CycloneDDS><Domain Id=\"any\"><General><Interfaces>";
   xml += "<NetworkInterface name=\"" + itf.name + "\"/>";
   xml += "</Interfaces>";
   // Loopback has no multicast here: discovery goes by unicast to the participant-index ports.
   xml +=
-      loopback ? "<AllowMulticast>false</AllowMulticast>" : "<AllowMulticast>spdp</AllowMulticast>";
+      unicast ? "<AllowMulticast>false</AllowMulticast>" : "<AllowMulticast>spdp</AllowMulticast>";
   xml += "</General><Discovery>";
   xml += "<ParticipantIndex>auto</ParticipantIndex>";
   xml += "<MaxAutoParticipantIndex>40</MaxAutoParticipantIndex>";
-  if (loopback) xml += "<Peers><Peer address=\"127.0.0.1\"/></Peers>";
+  if (!config.peers.empty()) {
+    xml += "<Peers>";
+    for (const std::string& peer : config.peers) xml += "<Peer address=\"" + peer + "\"/>";
+    xml += "</Peers>";
+  } else if (loopback) {
+    xml += "<Peers><Peer address=\"127.0.0.1\"/></Peers>";
+  }
   // Short leases: a killed service is noticed well under a second
   // (docs/architecture.md, "QoS table").
   xml += "<LeaseDuration>1s</LeaseDuration><SPDPInterval>200ms</SPDPInterval>";

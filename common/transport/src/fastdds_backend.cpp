@@ -152,7 +152,14 @@ class FastParticipant final : public fdds::DomainParticipantListener {
     udp->maxInitialPeersRange = 40;
     qos.transport().user_transports.push_back(udp);
     auto& builtin = qos.wire_protocol().builtin;
-    if (config.interface.empty()) {
+    if (!config.peers.empty()) {
+      // Static peers: unicast discovery to each peer's participant ports (port 0: all of the
+      // first maxInitialPeersRange), no multicast locator at all (docs/architecture.md,
+      // "Discovery without multicast").
+      for (const std::string& peer : config.peers) {
+        builtin.initialPeersList.push_back(udp_locator(resolve_peer(peer)));
+      }
+    } else if (config.interface.empty()) {
       builtin.initialPeersList.push_back(udp_locator("127.0.0.1"));
     } else {
       // On a named interface, discovery also uses the standard SPDP multicast group, on its

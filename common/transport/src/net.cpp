@@ -2,6 +2,7 @@
 
 #include <arpa/inet.h>
 #include <ifaddrs.h>
+#include <netdb.h>
 #include <netinet/in.h>
 
 #include "amsys/util/errors.hpp"
@@ -29,6 +30,22 @@ InterfaceAddress resolve_interface(const std::string& name_or_address) {
                      "': no such interface with an IPv4 address on this host");
   }
   return found;
+}
+
+std::string resolve_peer(const std::string& peer) {
+  in_addr address{};
+  if (inet_pton(AF_INET, peer.c_str(), &address) == 1) return peer;
+  addrinfo hints{};
+  hints.ai_family = AF_INET;
+  addrinfo* result = nullptr;
+  if (getaddrinfo(peer.c_str(), nullptr, &hints, &result) != 0 || result == nullptr) {
+    throw UsageError("--dds-peers: peer '" + peer + "' does not resolve to an IPv4 address");
+  }
+  char text[INET_ADDRSTRLEN] = {};
+  inet_ntop(AF_INET, &reinterpret_cast<const sockaddr_in*>(result->ai_addr)->sin_addr, text,
+            sizeof(text));
+  freeaddrinfo(result);
+  return text;
 }
 
 }  // namespace amsys::transport::detail

@@ -12,4 +12,8 @@ struct InterfaceAddress {
 // naming the value when no such interface with an IPv4 address exists.
 InterfaceAddress resolve_interface(const std::string& name_or_address);
 
+// The IPv4 address of a static peer given as an address or a host name; throws UsageError
+// naming the peer when it does not resolve.
+std::string resolve_peer(const std::string& peer);
+
 }  // namespace amsys::transport::detail

@@ -15,6 +15,10 @@ void add_common_options(CLI::App& app, CommonOptions& options, const std::string
   if (!config_help.empty()) app.add_option("--config", options.config, config_help);
   app.add_option("--dds-interface", options.dds_interface,
                  "network interface name or IPv4 address DDS may use (default: loopback only)");
+  app.add_option("--dds-peers", options.dds_peers,
+                 "static peers 'a;b' (addresses or host names): unicast discovery to these only, "
+                 "multicast off (default: $AMSYS_STATIC_PEERS, else multicast on a named "
+                 "interface)");
   add_log_option(app, options);
 }
 

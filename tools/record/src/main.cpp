@@ -115,8 +115,8 @@ double wait_for_end(double duration_s) {
 int record_topics(RecordFlags& f, const util::CommonOptions& options, const char* argv0) {
   util::install_shutdown_handlers();
   // Everything that can be wrong with the arguments is found before DDS starts.
-  ParticipantConfig config =
-      make_participant_config(options.dds, options.domain, options.dds_interface, "amsys-record");
+  ParticipantConfig config = make_participant_config(
+      options.dds, options.domain, options.dds_interface, "amsys-record", options.dds_peers);
   config.mode = f.mode == "lockstep" ? LoopMode::lockstep : LoopMode::realtime;
   const std::vector<TopicId> chosen = record::parse_topics(f.topics_text);
   std::optional<planning::Scenario> scenario;

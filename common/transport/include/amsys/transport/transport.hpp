@@ -40,15 +40,25 @@ struct ParticipantConfig {
   // Empty: loopback only (docs/architecture.md, "Network reach"). Otherwise an interface name or
   // IPv4 address; DDS then uses that interface only.
   std::string interface;
+  // Static peers (IPv4 addresses or host names): empty, discovery as above (multicast on a named
+  // interface); otherwise unicast discovery to these peers only, multicast off
+  // (docs/architecture.md, "Discovery without multicast").
+  std::vector<std::string> peers;
   std::string name = "amsys";
   LoopMode mode = LoopMode::realtime;
   std::chrono::nanoseconds control_period = std::chrono::milliseconds(1);
 };
 
-// Resolves --dds (or AMSYS_DDS, or the default), checks the domain id and the interface;
+// Resolves --dds (or AMSYS_DDS, or the default), checks the domain id and the interface; the
+// static peers from `peers` ("a;b", as --dds-peers), else $AMSYS_STATIC_PEERS, else none;
 // throws UsageError with a one-line reason.
 ParticipantConfig make_participant_config(const std::string& dds_flag, int domain,
-                                          const std::string& interface, const std::string& name);
+                                          const std::string& interface, const std::string& name,
+                                          const std::string& peers = "");
+
+// Splits "a;b" (also "a,b"; blanks ignored) into addresses; throws UsageError on an empty item
+// that is not a blank.
+std::vector<std::string> parse_peers(const std::string& text);
 
 // Raised when a DDS entity cannot be created; the message names the vendor call that failed.
 class TransportError : public std::runtime_error {

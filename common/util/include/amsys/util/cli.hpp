@@ -13,9 +13,10 @@ struct CommonOptions {
   std::string config;  // YAML file; meaning depends on the executable
   std::string log_level = "info";
   std::string dds_interface;  // empty: loopback only
+  std::string dds_peers;      // "a;b": unicast discovery to these; empty: $AMSYS_STATIC_PEERS
 };
 
-// Adds --dds, --domain, --config, --log-level and --dds-interface to `app`.
+// Adds --dds, --domain, --config, --log-level, --dds-interface and --dds-peers to `app`.
 // `config_help` says what --config is for this executable; empty omits the flag.
 void add_common_options(CLI::App& app, CommonOptions& options, const std::string& config_help);
 
