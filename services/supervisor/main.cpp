@@ -2,7 +2,10 @@
 // every control-path deadline and every service's liveliness, publishes Health per service at
 // 10 Hz, and diagnoses actuator faults for the operator (never fed back to the controller). The
 // service's behaviour is runtime::SupervisorNode; this file wires it to the topics.
+#include <array>
 #include <mutex>
+#include <sstream>
+#include <string>
 #include <thread>
 
 #include "../service_io.hpp"
@@ -117,6 +120,26 @@ int supervise(SupervisorNode& node, Writers& w, std::mutex& m, bool scenario,
   return kExitOk;
 }
 
+// "plant=vehicle,estimator=vehicle,...": the host of each service, by ServiceId.
+std::array<std::string, kServiceCount> parse_service_hosts(const std::string& text) {
+  std::array<std::string, kServiceCount> hosts{};
+  std::stringstream ss(text);
+  std::string item;
+  while (std::getline(ss, item, ',')) {
+    if (item.empty()) continue;
+    const auto eq = item.find('=');
+    bool known = false;
+    for (int i = 0; i < kServiceCount && eq != std::string::npos; ++i) {
+      if (item.substr(0, eq) == service_name(static_cast<msg::ServiceId>(i))) {
+        hosts[static_cast<std::size_t>(i)] = item.substr(eq + 1);
+        known = true;
+      }
+    }
+    if (!known) throw UsageError("--service-hosts: '" + item + "' is not SERVICE=HOST");
+  }
+  return hosts;
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -130,6 +153,10 @@ int main(int argc, char** argv) {
   app.add_flag("--no-payload", no_payload, "do not play the scenario's payload events");
   app.add_option("--start-timeout", start_timeout, "exit 1 if no plant is seen within S seconds")
       ->capture_default_str();
+  std::string service_hosts;
+  app.add_option("--service-hosts", service_hosts,
+                 "where each service runs, NAME=HOST,... (deploy/launch.sh gives it): services "
+                 "silent together with their whole host are reported as that host silent");
   return util::run_main(app, argc, argv, o.common, [&]() -> int {
     util::install_shutdown_handlers();
     const model::VehicleParams vehicle = load_vehicle(o, argv[0]);
@@ -143,6 +170,7 @@ int main(int argc, char** argv) {
     // The streams stop by design once the plant has reached the scenario's end.
     SupervisorNode node(vehicle, health_options,
                         scenario ? scenario->duration_s - 1.5 * period : 0);
+    node.set_hosts(parse_service_hosts(service_hosts));
     const Readers readers = subscribe(*participant, node, m);
     Writers w = advertise(*participant);
     if (scenario) {

@@ -1,11 +1,14 @@
 // runtime::HealthTracker (issue 5 item 3): the supervisor's judgement of each service from
-// samples, deadline and liveliness events and the staleness of what it sees. Times are the
-// supervisor's monotonic clock in seconds.
+// samples, deadline and liveliness events and the staleness of what it sees; and how
+// runtime::SupervisorNode names services silent together. Times are the supervisor's monotonic
+// clock in seconds.
 #include <gtest/gtest.h>
 
 #include <string>
 
+#include "amsys/model/params.hpp"
 #include "amsys/runtime/health.hpp"
+#include "amsys/runtime/supervisor_node.hpp"
 
 using namespace amsys;
 using namespace amsys::runtime;
@@ -196,4 +199,73 @@ TEST(HealthTracker, WithdrawnMissesDoNotDegrade) {
   EXPECT_EQ(d.level, msg::HealthState::ok) << d.last_error;
   EXPECT_EQ(d.missed_deadlines, 0u);
   EXPECT_EQ(h.withdrawn_misses(msg::ServiceId::plant), 6u);
+}
+
+// runtime::SupervisorNode with the hosts known (--service-hosts): the plant and the estimator
+// of another host falling silent together are that host silent, by name; the controller of the
+// supervisor's own host, silent because its input is, waits for it; once the plant is heard
+// again its failsafe state is said.
+TEST(SupervisorSilence, NamesASilentHostAndTheServiceWaitingForItThenThePlantsFailsafe) {
+  HealthOptions o = options();
+  SupervisorNode node(model::default_vehicle_params(), o, 0);
+  node.set_hosts({"vehicle", "vehicle", "ground", "ground", "ground"});
+  double t = 1.0;
+  const auto loop = [&](double until) {
+    for (; t < until; t += 1e-3) {
+      msg::Measurement m{};
+      m.stamp_ns = static_cast<std::int64_t>(t * 1e9);
+      node.on_measurement(m, t, t);
+      node.on_estimate(msg::StateEstimate{}, t, t);
+      node.on_command(msg::ActuatorCommand{}, t, t);
+    }
+  };
+  node.on_segment(t);
+  loop(2.0);
+  EXPECT_TRUE(node.tick(t).warnings.empty());
+  // The link goes: nothing arrives for 0.5 s; the plant holds, then descends meanwhile.
+  t += 0.5;
+  const SupervisorNode::Report& cut = node.tick(t);
+  ASSERT_EQ(cut.warnings.size(), 1u);
+  EXPECT_TRUE(contains(cut.warnings[0], "host vehicle silent (plant, estimator)"))
+      << cut.warnings[0];
+  EXPECT_TRUE(contains(cut.warnings[0], "controller silent, waiting for estimator"))
+      << cut.warnings[0];
+  EXPECT_TRUE(contains(cut.health[0].last_error.data(), "host vehicle silent"))
+      << cut.health[0].last_error.data();
+  EXPECT_TRUE(contains(cut.health[3].last_error.data(), "waits for estimator"))
+      << cut.health[3].last_error.data();
+  EXPECT_TRUE(node.tick(t + 0.1).warnings.empty()) << "said once per change";
+  // Back: the samples flow again and the plant's fault state arrives.
+  t += 0.1;
+  loop(t + 0.05);
+  msg::PlantFaultState s{};
+  s.failsafe = static_cast<std::uint8_t>(msg::FailsafeState::safe_descent);
+  s.stamp_ns = 2'020'000'000;
+  s.missed_deadlines = 42;
+  node.on_plant_state(s);
+  const SupervisorNode::Report& back = node.tick(t);
+  std::string info;
+  for (const auto& line : back.info) info += line + "\n";
+  EXPECT_TRUE(contains(info, "plant heard again after 0.6")) << info;
+  EXPECT_TRUE(contains(info,
+                       "failsafe safe descent (since plant time 2.020 s), 42 missed command "
+                       "deadlines (42 during the silence)"))
+      << info;
+  EXPECT_TRUE(contains(info, "every service heard again")) << info;
+}
+
+// Without the hosts the supervisor cannot tell a cut link from dead services: it says who is
+// silent, and which one waits for its input.
+TEST(SupervisorSilence, WithoutHostsNamesTheSilentServices) {
+  SupervisorNode node(model::default_vehicle_params(), options(), 0);
+  double t = 1.0;
+  for (; t < 1.5; t += 1e-3) {
+    node.on_measurement(msg::Measurement{}, t, t);
+    node.on_command(msg::ActuatorCommand{}, t, t);
+  }
+  node.tick(t);
+  t += 0.5;
+  const SupervisorNode::Report& r = node.tick(t);
+  ASSERT_EQ(r.warnings.size(), 1u);
+  EXPECT_EQ(r.warnings[0], "silent: plant, controller");
 }

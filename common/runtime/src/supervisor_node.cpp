@@ -2,6 +2,8 @@
 
 #include <algorithm>
 #include <cstring>
+#include <string_view>
+#include <utility>
 
 #include "amsys/planning/scenario.hpp"
 #include "amsys/runtime/convert.hpp"
@@ -38,6 +40,10 @@ double SupervisorNode::plant_time_s() const {
 void SupervisorNode::on_measurement(const msg::Measurement& m, double now_s, double source_s) {
   health_.on_sample(msg::ServiceId::plant, now_s, source_s);
   plant_ns_ = std::max(plant_ns_, m.stamp_ns);
+  if (plant_silent_since_ >= 0 && last_measurement_s_ >= 0) {
+    plant_gap_s_ = std::max(plant_gap_s_, now_s - last_measurement_s_);
+  }
+  last_measurement_s_ = now_s;
 }
 
 void SupervisorNode::on_estimate(const msg::StateEstimate& e, double now_s, double source_s) {
@@ -62,6 +68,128 @@ void SupervisorNode::on_segment(double now_s) {
 void SupervisorNode::on_plant_state(const msg::PlantFaultState& s) {
   payload_ = s.payload_attached;
   payload_kg_ = s.payload_mass_kg;
+  if (s.failsafe != failsafe_) failsafe_since_ns_ = s.stamp_ns;
+  failsafe_ = s.failsafe;
+  plant_missed_ = s.missed_deadlines;
+  if (plant_silent_since_ >= 0) plant_back_pending_ = true;
+}
+
+namespace {
+
+std::string_view failsafe_name(std::uint8_t f) {
+  switch (static_cast<msg::FailsafeState>(f)) {
+    case msg::FailsafeState::normal:
+      return "normal";
+    case msg::FailsafeState::holding:
+      return "holding the last command";
+    case msg::FailsafeState::safe_descent:
+      return "safe descent";
+  }
+  return "unknown";
+}
+
+bool periodic_service(int i) {
+  return i == 0 || i == 1 || i == 3;
+}
+
+}  // namespace
+
+// Which services fell silent together, and why as far as the supervisor can tell: every service
+// of another host silent at once is that host (or the link to it) gone; a silent service whose
+// input is silent too waits for it. Annotates the Health samples and says it once per change.
+void SupervisorNode::judge_silence(double now_s) {
+  Report& r = report_;
+  std::array<bool, kServiceCount> silent{};
+  bool any = false;
+  for (int i = 0; i < kServiceCount; ++i) {
+    const msg::Health& h = r.health[static_cast<std::size_t>(i)];
+    silent[static_cast<std::size_t>(i)] =
+        periodic_service(i) && h.state == static_cast<std::uint8_t>(msg::HealthState::lost) &&
+        std::string_view(h.last_error.data()) != "not seen yet";
+    any = any || silent[static_cast<std::size_t>(i)];
+  }
+  // The plant's failsafe, once it is heard again after a silence.
+  if (silent[0] && plant_silent_since_ < 0) {
+    plant_silent_since_ = now_s;
+    plant_missed_before_ = plant_missed_;
+  }
+  if (!silent[0] && plant_silent_since_ >= 0 && plant_back_pending_) {
+    r.info.push_back(fmt::format(
+        "plant heard again after {:.2f} s: failsafe {} (since plant time {:.3f} s), {} missed "
+        "command deadlines ({} during the silence)",
+        plant_gap_s_, failsafe_name(failsafe_), util::seconds(failsafe_since_ns_), plant_missed_,
+        plant_missed_ - plant_missed_before_));
+    plant_silent_since_ = -1;
+    plant_gap_s_ = 0;
+    plant_back_pending_ = false;
+  } else if (!silent[0] && plant_silent_since_ >= 0 && now_s - plant_silent_since_ > 5.0) {
+    plant_silent_since_ = -1;  // heard again, but no fault state came: say nothing
+    plant_gap_s_ = 0;
+  }
+  std::string text;
+  std::array<std::string, kServiceCount> note{};
+  const std::string& own = hosts_[static_cast<std::size_t>(msg::ServiceId::supervisor)];
+  if (any) {
+    std::vector<std::string> done;
+    for (int i = 0; i < kServiceCount; ++i) {
+      const std::string& host = hosts_[static_cast<std::size_t>(i)];
+      if (!silent[static_cast<std::size_t>(i)] || host.empty() || host == own) continue;
+      if (std::find(done.begin(), done.end(), host) != done.end()) continue;
+      bool all = true;
+      std::string names;
+      for (int j = 0; j < kServiceCount; ++j) {
+        if (!periodic_service(j) || hosts_[static_cast<std::size_t>(j)] != host) continue;
+        all = all && silent[static_cast<std::size_t>(j)];
+        names +=
+            (names.empty() ? "" : ", ") + std::string(service_name(static_cast<msg::ServiceId>(j)));
+      }
+      if (!all) continue;
+      done.push_back(host);
+      text += (text.empty() ? "" : "; ") +
+              fmt::format("host {} silent ({}): link or host down", host, names);
+      for (int j = 0; j < kServiceCount; ++j) {
+        if (hosts_[static_cast<std::size_t>(j)] == host) {
+          note[static_cast<std::size_t>(j)] = "host " + host + " silent";
+        }
+      }
+    }
+    // Inputs: the estimator reads the plant's measurement, the controller the estimate.
+    const std::array<std::pair<int, int>, 2> input{{{1, 0}, {3, 1}}};
+    for (const auto& [svc, in] : input) {
+      if (!silent[static_cast<std::size_t>(svc)] || !silent[static_cast<std::size_t>(in)] ||
+          !note[static_cast<std::size_t>(svc)].empty()) {
+        continue;
+      }
+      const std::string in_name(service_name(static_cast<msg::ServiceId>(in)));
+      note[static_cast<std::size_t>(svc)] = "waits for " + in_name;
+      text += (text.empty() ? "" : "; ") +
+              fmt::format("{} silent, waiting for {}",
+                          service_name(static_cast<msg::ServiceId>(svc)), in_name);
+    }
+    if (text.empty()) {
+      std::string names;
+      for (int i = 0; i < kServiceCount; ++i) {
+        if (silent[static_cast<std::size_t>(i)]) {
+          names += (names.empty() ? "" : ", ") +
+                   std::string(service_name(static_cast<msg::ServiceId>(i)));
+        }
+      }
+      text = "silent: " + names;
+    }
+  }
+  for (int i = 0; i < kServiceCount; ++i) {
+    const std::string& n = note[static_cast<std::size_t>(i)];
+    if (n.empty()) continue;
+    auto& field = r.health[static_cast<std::size_t>(i)].last_error;
+    const std::string joined = std::string(field.data()) + "; " + n;
+    std::strncpy(field.data(), joined.c_str(), field.size() - 1);
+    field[field.size() - 1] = '\0';
+  }
+  if (text != silence_) {
+    if (!text.empty()) r.warnings.push_back(text);
+    if (text.empty() && !silence_.empty()) r.info.push_back("every service heard again");
+    silence_ = text;
+  }
 }
 
 void SupervisorNode::on_status(const msg::ControllerStatus& s) {
@@ -103,6 +231,7 @@ const SupervisorNode::Report& SupervisorNode::tick(double now_s) {
       last_level_[static_cast<std::size_t>(i)] = h.level;
     }
   }
+  judge_silence(now_s);
   const DiagnosisResult& d = diagnoser_.result();
   msg::FaultDiagnosis& diag = r.diagnosis;
   diag.seq = seq_;

@@ -42,6 +42,12 @@ class SupervisorNode {
   // One tick at `now_s`: the samples to publish and what changed since the last tick.
   const Report& tick(double now_s);
 
+  // Where each service runs (by ServiceId; "" unknown), e.g. "amsys-vehicle": with it, services
+  // that fall silent together with every other service of their host are reported as that host
+  // silent (a cut link or the host down), and services of a reachable host that fall silent
+  // because their input did as waiting for it (docs/services-tools.md, "amsys-supervisor").
+  void set_hosts(const std::array<std::string, kServiceCount>& hosts) { hosts_ = hosts; }
+
   // The supervisor's last words: the misses it counted and those it took back.
   std::string summary(double now_s);
 
@@ -68,6 +74,19 @@ class SupervisorNode {
   std::array<bool, 6> reported_{};
   bool plant_seen_ = false;
   Report report_;
+  // Silence of several services at once, and the plant's failsafe as it last reported it.
+  void judge_silence(double now_s);
+  std::array<std::string, kServiceCount> hosts_{};
+  std::string silence_;             // the last silence reported ("" none)
+  double plant_silent_since_ = -1;  // monotonic s; < 0: the plant is heard
+  double last_measurement_s_ = -1;
+  double plant_gap_s_ = 0;  // the last silence of the plant, from sample to sample
+  bool plant_back_pending_ = false;
+  double now_s_ = 0;
+  std::uint8_t failsafe_ = 0;
+  std::int64_t failsafe_since_ns_ = 0;
+  std::uint32_t plant_missed_ = 0;
+  std::uint32_t plant_missed_before_ = 0;  // at the start of the plant's last silence
 };
 
 }  // namespace amsys::runtime
