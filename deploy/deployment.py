@@ -11,16 +11,21 @@ file and line; exit 2 for a bad file, 1 for unhealthy.
 """
 
 import json
+import os
 import re
 import shlex
+import subprocess
 import sys
 
 PROG = "launch.sh"
 
-# What the launcher knows per service; `host` is open for other hosts later, only local runs now.
-SERVICE_KEYS = {"name", "executable", "host", "dds", "core", "args"}
-RECORDER_KEYS = {"dds", "core", "args"}
-TOP_KEYS = {"name", "description", "domain", "dds", "recorder", "services", "ends_with"}
+# What the launcher knows per service. `host`: local, netns:NAME or ssh:USER@ADDRESS;
+# `interface`: the DDS interface there (name or IPv4 address); the ssh_* keys for ssh hosts.
+HOST_KEYS = {"host", "interface", "ssh_port", "ssh_key", "ssh_known_hosts", "remote_bin"}
+SERVICE_KEYS = {"name", "executable", "dds", "core", "args"} | HOST_KEYS
+RECORDER_KEYS = {"dds", "core", "args"} | HOST_KEYS
+TOP_KEYS = {"name", "description", "domain", "dds", "recorder", "services", "ends_with",
+            "discovery"}
 VENDORS = {"fastdds", "cyclonedds"}
 SERVICE_IDS = {"plant": 0, "estimator": 1, "planner": 2, "controller": 3, "supervisor": 4}
 
@@ -190,16 +195,13 @@ def load(path):
         if name in names:
             raise DeploymentError(f"{where}: service '{name}' given twice")
         names.add(name)
-        host = s.get("host", "local")
-        if host != "local":
-            raise DeploymentError(f"{where}: host '{host}' for service '{name}': only 'local' is "
-                                  "supported so far")
         dds = s.get("dds", default_dds)
         if dds not in VENDORS:
             raise DeploymentError(f"{where}: unknown vendor '{dds}' (fastdds, cyclonedds)")
-        services.append({"name": name, "executable": s.get("executable", f"amsys-{name}"),
-                         "host": host, "dds": dds, "core": as_core(s.get("core"), where),
-                         "args": as_args(s.get("args"), where)})
+        svc = {"name": name, "executable": s.get("executable", f"amsys-{name}"), "dds": dds,
+               "core": as_core(s.get("core"), where), "args": as_args(s.get("args"), where)}
+        svc.update(host_of(s, f"{path}: service '{name}'"))
+        services.append(svc)
     rec = d.get("recorder") or {}
     if not isinstance(rec, dict):
         raise DeploymentError(f"{path}: key 'recorder': must be a mapping (dds, core, args)")
@@ -207,13 +209,132 @@ def load(path):
     rec_dds = rec.get("dds", default_dds)
     if rec_dds not in VENDORS:
         raise DeploymentError(f"{path}: key 'recorder.dds': unknown vendor '{rec_dds}'")
+    rec_host = host_of(rec, f"{path}: recorder")
+    if rec_host["kind"] == "ssh":
+        raise DeploymentError(f"{path}: recorder: key 'host': the recorder runs where the "
+                              "launcher runs (local or netns:NAME), not over ssh")
+    discovery = d.get("discovery", "multicast")
+    if discovery not in ("multicast", "unicast"):
+        raise DeploymentError(f"{path}: key 'discovery': multicast or unicast, got '{discovery}'")
+    peers = []
+    if discovery == "unicast":
+        for h in [x for x in services] + [rec_host]:
+            if h["address"] not in peers:
+                peers.append(h["address"])
     ends_with = d.get("ends_with", "supervisor")
     if ends_with not in names:
         raise DeploymentError(f"{path}: key 'ends_with': no service '{ends_with}' (the run ends "
                               "when it exits)")
+    recorder = {"dds": rec_dds, "core": as_core(rec.get("core"), f"{path}: recorder"),
+                "args": as_args(rec.get("args"), f"{path}: recorder")}
+    recorder.update(rec_host)
     return {"name": d["name"], "domain": domain, "services": services, "ends_with": ends_with,
-            "recorder": {"dds": rec_dds, "core": as_core(rec.get("core"), f"{path}: recorder"),
-                         "args": as_args(rec.get("args"), f"{path}: recorder")}}
+            "discovery": discovery, "peers": peers, "recorder": recorder}
+
+
+def ipv4_of(interfaces, value):
+    """(interface name, address) of `value` (a name or an address) among `interfaces`
+    [(name, address)], else None."""
+    for n, a in interfaces:
+        if value in (n, a):
+            return n, a
+    return None
+
+
+def interfaces_of_netns(ns):
+    """[(name, IPv4 address)] of network namespace `ns`, from `ip -n NS -4 -o addr show`."""
+    try:
+        r = subprocess.run(["ip", "-n", ns, "-4", "-o", "addr", "show"], capture_output=True,
+                           text=True, timeout=10)
+    except (OSError, subprocess.TimeoutExpired) as e:
+        raise DeploymentError(f"ip -n {ns}: {e}")
+    out = []
+    for line in r.stdout.splitlines():
+        f = line.split()
+        if len(f) >= 4 and f[2] == "inet":
+            out.append((f[1], f[3].split("/")[0]))
+    return out
+
+
+def interfaces_local():
+    r = subprocess.run(["ip", "-4", "-o", "addr", "show"], capture_output=True, text=True,
+                       timeout=10)
+    out = []
+    for line in r.stdout.splitlines():
+        f = line.split()
+        if len(f) >= 4 and f[2] == "inet":
+            out.append((f[1], f[3].split("/")[0]))
+    return out
+
+
+def host_of(s, where):
+    """Where a service (or the recorder) runs, and its DDS interface there:
+    {kind, host, ns, ssh, ssh_port, ssh_key, remote_bin, interface, address}. Checks what can be
+    checked from here (the namespace exists, the interface is one of its own); an ssh host is
+    checked for reach by the launcher."""
+    host = str(s.get("host", "local"))
+    itf = str(s.get("interface", ""))
+    h = {"kind": "", "host": host, "ns": "", "ssh": "", "ssh_port": "", "ssh_key": "",
+         "ssh_known_hosts": "", "remote_bin": "", "interface": "", "address": ""}
+    for k in ("ssh_port", "ssh_key", "ssh_known_hosts", "remote_bin"):
+        if k in s and not host.startswith("ssh:"):
+            raise DeploymentError(f"{where}: key '{k}': only for host: ssh:USER@ADDRESS")
+    if host == "local":
+        h["kind"] = "local"
+        if itf:
+            found = ipv4_of(interfaces_local(), itf)
+            if not found:
+                raise DeploymentError(f"{where}: key 'interface': this machine has no interface "
+                                      f"or IPv4 address '{itf}'")
+            h["interface"], h["address"] = itf, found[1]
+        else:
+            h["address"] = "127.0.0.1"  # loopback only, the default
+    elif host.startswith("netns:"):
+        ns = host[len("netns:"):]
+        if not re.fullmatch(r"[A-Za-z0-9_.-]+", ns):
+            raise DeploymentError(f"{where}: key 'host': bad namespace name in '{host}'")
+        if not os.path.exists(f"/run/netns/{ns}"):
+            raise DeploymentError(f"{where}: key 'host': no network namespace '{ns}' on this "
+                                  "machine (deploy/bench.sh up makes the bench's)")
+        h["kind"], h["ns"] = "netns", ns
+        found_all = [x for x in interfaces_of_netns(ns) if x[0] != "lo"]
+        if itf:
+            found = ipv4_of(interfaces_of_netns(ns), itf)
+            if not found:
+                raise DeploymentError(f"{where}: key 'interface': namespace '{ns}' has no "
+                                      f"interface or IPv4 address '{itf}'")
+        elif len(found_all) == 1:
+            found = found_all[0]
+        else:
+            raise DeploymentError(f"{where}: key 'interface': namespace '{ns}' has "
+                                  f"{len(found_all)} interfaces with an IPv4 address besides lo; "
+                                  "name one")
+        h["interface"], h["address"] = found[0], found[1]
+    elif host.startswith("ssh:"):
+        target = host[len("ssh:"):]
+        m = re.fullmatch(r"([A-Za-z0-9_.-]+)@([A-Za-z0-9_.:-]+)", target)
+        if not m:
+            raise DeploymentError(f"{where}: key 'host': ssh:USER@ADDRESS, got '{host}'")
+        if not itf:
+            raise DeploymentError(f"{where}: key 'interface': needed for an ssh host (the "
+                                  "interface name or IPv4 address DDS uses there)")
+        port = str(s.get("ssh_port", "22"))
+        if not re.fullmatch(r"\d+", port) or not 0 < int(port) < 65536:
+            raise DeploymentError(f"{where}: key 'ssh_port': a TCP port, got '{port}'")
+        key = str(s.get("ssh_key", ""))
+        if key and not os.path.isfile(key):
+            raise DeploymentError(f"{where}: key 'ssh_key': no such file: {key}")
+        known = str(s.get("ssh_known_hosts", ""))
+        if known and not os.path.isfile(known):
+            raise DeploymentError(f"{where}: key 'ssh_known_hosts': no such file: {known}")
+        h.update({"kind": "ssh", "ssh": target, "ssh_port": port, "ssh_key": key,
+                  "ssh_known_hosts": known,
+                  "remote_bin": str(s.get("remote_bin", "")), "interface": itf,
+                  "address": itf if re.fullmatch(r"[0-9.]+", itf) else m.group(2)})
+    else:
+        raise DeploymentError(f"{where}: key 'host': unknown host kind '{host}' (local, "
+                              "netns:NAME, ssh:USER@ADDRESS)")
+    return h
 
 
 def emit_bash(dep):
@@ -222,15 +343,31 @@ def emit_bash(dep):
            f"dep_ends_with={q(dep['ends_with'])}",
            f"dep_services=({' '.join(q(s['name']) for s in dep['services'])})",
            f"rec_dds={q(dep['recorder']['dds'])}", f"rec_core={q(dep['recorder']['core'])}",
-           f"rec_args=({' '.join(q(a) for a in dep['recorder']['args'])})"]
+           f"rec_args=({' '.join(q(a) for a in dep['recorder']['args'])})",
+           f"dep_discovery={q(dep['discovery'])}", f"dep_peers={q(';'.join(dep['peers']))}"]
+    # For the supervisor: where each service runs (a namespace, an ssh address, or local).
+    label = {"local": lambda s: "local", "netns": lambda s: s["ns"],
+             "ssh": lambda s: s["ssh"].split("@", 1)[1]}
+    hosts = [f"{s['name']}={label[s['kind']](s)}" for s in dep["services"]
+             if s["name"] in SERVICE_IDS]
+    out.append(f"dep_service_hosts={q(','.join(hosts))}")
+    out += host_vars("rec", dep["recorder"])
     for s in dep["services"]:
         v = s["name"].replace("-", "_")
-        out += [f"svc_exe_{v}={q(s['executable'])}", f"svc_host_{v}={q(s['host'])}",
+        out += [f"svc_exe_{v}={q(s['executable'])}",
                 f"svc_dds_{v}={q(s['dds'])}", f"svc_core_{v}={q(s['core'])}",
                 f"svc_args_{v}=({' '.join(q(a) for a in s['args'])})"]
+        out += host_vars(f"svc_{v}", s)
         if s["name"] in SERVICE_IDS:
             out.append(f"svc_id_{v}={SERVICE_IDS[s['name']]}")
     return "\n".join(out)
+
+
+def host_vars(prefix, h):
+    q = shlex.quote
+    return [f"{prefix}_{k}={q(h[k])}" for k in ("kind", "host", "ns", "ssh", "ssh_port",
+                                                "ssh_key", "ssh_known_hosts", "remote_bin",
+                                                "interface", "address")]
 
 
 def health(ids):

@@ -5,9 +5,10 @@
 #                    [--out DIR] [--domain N] [--bin DIR] [--log-level L] [--health-timeout S]
 #                    [--grace S] [--timeout S] [--no-report]
 #
-# Starts amsys-record into DIR, then every service of the deployment file (its vendor, CPU core
-# and extra arguments; host: local only for now), each one's output streamed with a "[name] "
-# prefix and kept in DIR/logs/NAME.log; waits until the supervisor reports every service ok on
+# Starts amsys-record into DIR, then every service of the deployment file (its host, vendor, CPU
+# core, DDS interface and extra arguments; hosts local, netns:NAME or ssh:USER@ADDRESS), each
+# one's output streamed with a "[name] " prefix and kept in DIR/logs/NAME.log; waits until the
+# supervisor reports every service ok on
 # amsys/health; waits for the end of the scenario (the `ends_with` service, the supervisor,
 # exits by itself) or Ctrl-C; stops everything (SIGTERM, then SIGKILL after --grace seconds);
 # runs amsys-report DIR. Exit 0 when every service ran and stopped cleanly, 1 when one failed,
@@ -98,13 +99,48 @@ done
 ((report == 0)) || [[ -x $bin/amsys-report ]] || die_usage "$bin/amsys-report not found (or --no-report)"
 for n in "${dep_services[@]}"; do
   v="${n//-/_}"
-  exe="svc_exe_$v" core="svc_core_$v"
-  [[ -x $(exe_path "${!exe}") ]] || die_usage "service '$n': $(exe_path "${!exe}") not found or not executable"
-  if [[ -n ${!core} ]] && ((${!core} >= cores)); then
+  exe="svc_exe_$v" core="svc_core_$v" kind="svc_${v}_kind" rbin="svc_${v}_remote_bin"
+  if [[ ${!kind} != ssh || -z ${!rbin} ]]; then
+    [[ -x $(exe_path "${!exe}") ]] || die_usage "service '$n': $(exe_path "${!exe}") not found or not executable"
+  fi
+  if [[ ${!kind} != ssh && -n ${!core} ]] && ((${!core} >= cores)); then
     die_usage "service '$n': core ${!core}, but this machine has cores 0..$((cores - 1))"
   fi
 done
 [[ -z $rec_core ]] || ((rec_core < cores)) || die_usage "recorder: core $rec_core, but this machine has cores 0..$((cores - 1))"
+
+# An ssh host: reachable and logged in without a question (BatchMode), checked before anything
+# starts. ssh_cmd NAME prints nothing; it fills the array ssh_base with the ssh command line.
+ssh_base=()
+ssh_cmd() {
+  local v="${1//-/_}" port key known target
+  port="svc_${v}_ssh_port" key="svc_${v}_ssh_key" known="svc_${v}_ssh_known_hosts" target="svc_${v}_ssh"
+  ssh_base=(ssh -o BatchMode=yes -o ConnectTimeout=5 -o ServerAliveInterval=1 -o ServerAliveCountMax=5
+    -o LogLevel=ERROR -p "${!port}")
+  [[ -z ${!key} ]] || ssh_base+=(-i "${!key}")
+  [[ -z ${!known} ]] || ssh_base+=(-o UserKnownHostsFile="${!known}" -o StrictHostKeyChecking=yes)
+  ssh_base+=("${!target}")
+}
+scp_cmd() {  # NAME: fills scp_base alike
+  local v="${1//-/_}" port key known
+  port="svc_${v}_ssh_port" key="svc_${v}_ssh_key" known="svc_${v}_ssh_known_hosts"
+  scp_base=(scp -q -o BatchMode=yes -o ConnectTimeout=5 -o LogLevel=ERROR -P "${!port}")
+  [[ -z ${!key} ]] || scp_base+=(-i "${!key}")
+  [[ -z ${!known} ]] || scp_base+=(-o UserKnownHostsFile="${!known}" -o StrictHostKeyChecking=yes)
+}
+run_id="$(date +%Y%m%d-%H%M%S)-$$"
+for n in "${dep_services[@]}"; do
+  v="${n//-/_}"
+  kind="svc_${v}_kind" target="svc_${v}_ssh" itf="svc_${v}_interface"
+  [[ ${!kind} == ssh ]] || continue
+  command -v ssh >/dev/null || die_usage "service '$n': key 'host': ssh (openssh-client) not found"
+  ssh_cmd "$n"
+  # The interface must be one of the remote host's own (name or IPv4 address).
+  if ! err="$("${ssh_base[@]}" "ip -4 -o addr show | awk '{print \$2; split(\$4, a, \"/\"); print a[1]}'" </dev/null 2>&1)"; then
+    die_usage "service '$n': key 'host': cannot reach ${!target} over ssh: $(echo "$err" | tail -n 1)"
+  fi
+  grep -qx -- "${!itf}" <<<"$err" || die_usage "service '$n': key 'interface': ${!target} has no interface or IPv4 address '${!itf}'"
+done
 
 [[ -n $out ]] || out="$root/out/$dep_name-$mode-$(date +%Y%m%d-%H%M%S)"
 mkdir -p "$out/logs" || die_usage "--out: cannot create $out"
@@ -121,16 +157,87 @@ prefixed() {  # NAME: copies stdin to DIR/logs/NAME.log and to stdout with a "[N
   tee -a "$out/logs/$1.log" | sed -u "s/^/[$1] /"
 }
 
+# Where NAME runs: "local", "netns" or "ssh" (the recorder is "record").
+host_kind() {
+  local v="svc_${1//-/_}_kind"
+  [[ $1 == record ]] && v=rec_kind
+  echo "${!v}"
+}
+
 start() {  # NAME CORE COMMAND...
-  local name="$1" core="$2"
+  local name="$1" core="$2" kind ns
   shift 2
   local cmd=("$@")
   [[ -z $core ]] || cmd=(taskset -c "$core" "${cmd[@]}")
+  kind="$(host_kind "$name")"
+  if [[ $kind == netns ]]; then
+    ns="svc_${name//-/_}_ns"
+    [[ $name == record ]] && ns=rec_ns
+    cmd=(ip netns exec "${!ns}" "${cmd[@]}")
+  elif [[ $kind == ssh ]]; then
+    start_ssh "$name" "${cmd[@]}"
+    return
+  fi
   printf '%q ' "${cmd[@]}" >"$out/logs/$name.cmd"
   echo >>"$out/logs/$name.cmd"
   "${cmd[@]}" </dev/null > >(prefixed "$name") 2>&1 &
   pid[$name]=$!
   order+=("$name")
+}
+
+# A service on an ssh host: its run folder there is /tmp/amsys-RUN-NAME, with the scenario
+# (and, without remote_bin, the executable) copied in; the service's output goes to NAME.log
+# there and is streamed back through ssh; its pid is in NAME.pid there, for stop_remote.
+declare -A remote_dir=()
+start_ssh() {  # NAME COMMAND...
+  local name="$1" v="${1//-/_}" i word quoted=""
+  shift
+  local cmd=("$@") rbin="svc_${v}_remote_bin" target="svc_${v}_ssh" exe="svc_exe_$v"
+  local dir="/tmp/amsys-$run_id-$name"
+  remote_dir[$name]="$dir"
+  ssh_cmd "$name"
+  scp_cmd "$name"
+  "${ssh_base[@]}" "mkdir -p $dir" </dev/null
+  local copies=("$scenario")
+  [[ -n ${!rbin} ]] || copies+=("$(exe_path "${!exe}")")
+  "${scp_base[@]}" "${copies[@]}" "${!target}:$dir/" </dev/null || say "$name: copying to ${!target}:$dir failed"
+  for ((i = 0; i < ${#cmd[@]}; i++)); do
+    word="${cmd[i]}"
+    [[ $word == "$scenario" ]] && word="$dir/$(basename "$scenario")"
+    if [[ $word == "$(exe_path "${!exe}")" ]]; then
+      if [[ -n ${!rbin} ]]; then word="${!rbin}/$(basename "${!exe}")"; else word="$dir/$(basename "${!exe}")"; fi
+    fi
+    quoted+="$(printf '%q' "$word") "
+  done
+  printf '%s\n' "ssh ${!target}: $quoted" >"$out/logs/$name.cmd"
+  "${ssh_base[@]}" "cd $dir && : >$name.log && { $quoted >$name.log 2>&1 </dev/null & p=\$!; echo \$p >$name.pid; tail -n +1 --pid=\$p -f $name.log; wait \$p; }" \
+    </dev/null > >(prefixed "$name") 2>&1 &
+  pid[$name]=$!
+  order+=("$name")
+}
+
+signal() {  # SIGNAL NAME: to the process, or over ssh to the remote service
+  if [[ $(host_kind "$2") == ssh ]]; then
+    ssh_cmd "$2"
+    "${ssh_base[@]}" "kill -$1 \$(cat ${remote_dir[$2]}/$2.pid) 2>/dev/null" </dev/null 2>/dev/null
+  else
+    kill "-$1" "${pid[$2]}" 2>/dev/null
+  fi
+}
+
+fetch_remote_logs() {  # the remote services' own logs into DIR/logs/NAME.remote.log
+  local n target
+  for n in "${!remote_dir[@]}"; do
+    target="svc_${n//-/_}_ssh"
+    scp_cmd "$n"
+    if "${scp_base[@]}" "${!target}:${remote_dir[$n]}/$n.log" "$out/logs/$n.remote.log" </dev/null; then
+      say "$n: log from ${!target} in $out/logs/$n.remote.log"
+      ssh_cmd "$n"
+      "${ssh_base[@]}" "rm -rf ${remote_dir[$n]}" </dev/null || true
+    else
+      say "$n: could not bring back ${!target}:${remote_dir[$n]}/$n.log"
+    fi
+  done
 }
 
 running() { [[ -z ${status[$1]:-} ]] && kill -0 "${pid[$1]}" 2>/dev/null; }
@@ -147,11 +254,11 @@ stop_all() {  # SIGTERM to everything still running (services first, the recorde
     n="${order[i]}"
     [[ $n == record ]] && continue
     services+=("$n")
-    running "$n" && kill -TERM "${pid[$n]}" 2>/dev/null
+    running "$n" && signal TERM "$n"
   done
   ((${#services[@]} == 0)) || wait_stopped "${services[@]}"
   if [[ -n ${pid[record]:-} ]]; then
-    running record && kill -TERM "${pid[record]}" 2>/dev/null
+    running record && signal TERM record
     wait_stopped record
   fi
 }
@@ -170,7 +277,8 @@ wait_stopped() {  # NAMES...: waits up to --grace seconds, then SIGKILLs what is
   for n in "$@"; do
     if running "$n"; then
       say "$n did not stop within $grace s of SIGTERM: SIGKILL"
-      kill -KILL "${pid[$n]}" 2>/dev/null
+      signal KILL "$n"
+      [[ $(host_kind "$n") != ssh ]] || kill -KILL "${pid[$n]}" 2>/dev/null
       reap "$n"
       status[$n]="killed"
       failed=1
@@ -206,6 +314,17 @@ if [[ -n ${svc_exe_controller:-} ]]; then
 fi
 rec_cmd=("$bin/amsys-record" --out "$out" --mode "$mode" --dds "$rec_dds" --domain "$domain"
   --scenario "$scenario" --log-level "$log_level")
+# The DDS interface of each host (loopback when none is named), and with unicast discovery the
+# static peers: every host's address in the deployment (docs/architecture.md, "Discovery without
+# multicast").
+net_args() {  # PREFIX (rec or svc_NAME): prints nothing, fills net
+  local itf="${1}_interface" addr="${1}_address"
+  net=()
+  [[ -z ${!itf} ]] || net+=(--dds-interface "${!addr}")
+  [[ $dep_discovery != unicast ]] || net+=(--dds-peers "$dep_peers")
+}
+net_args rec
+rec_cmd+=("${net[@]}")
 [[ -z $controller_profile ]] || rec_cmd+=(--profile "$controller_profile")
 start record "$rec_core" "${rec_cmd[@]}" "${rec_args[@]}"
 for ((t = 0; t < 100; t++)); do
@@ -224,15 +343,20 @@ if ((failed == 0)); then
     exe="svc_exe_$v" dds="svc_dds_$v" core="svc_core_$v" args="svc_args_$v[@]"
     path="$(exe_path "${!exe}")"
     cmd=("$path" --dds "${!dds}" --domain "$domain" --mode "$mode" --log-level "$log_level")
+    net_args "svc_$v"
+    cmd+=("${net[@]}")
     if timeout -k 1 5 "$path" --help 2>/dev/null </dev/null | grep -q -- "--scenario"; then
       cmd+=(--scenario "$scenario")
     fi
     # Lockstep: the plant's start barrier also waits for the recorder (a reader of truth), so
     # that the recording misses no step.
     [[ $mode == lockstep && $(basename "${!exe}") == amsys-plant ]] && cmd+=(--truth-readers 1)
+    # The supervisor names a silent host when it knows where each service runs.
+    [[ $(basename "${!exe}") == amsys-supervisor ]] && cmd+=(--service-hosts "$dep_service_hosts")
     cmd+=("${!args}")
     start "$n" "${!core}" "${cmd[@]}"
-    say "started $n (pid ${pid[$n]}, ${!dds}${!core:+, core ${!core}})"
+    host="svc_${v}_host"
+    say "started $n (pid ${pid[$n]}, ${!dds}${!core:+, core ${!core}}, host ${!host})"
   done
   sleep 0.5
   for n in "${dep_services[@]}"; do check_ended "$n" >/dev/null || true; done
@@ -248,8 +372,11 @@ for n in "${dep_services[@]}"; do
   [[ -n ${!id:-} ]] && ids+="${ids:+,}${!id}"
 done
 if ((failed == 0 && interrupted == 0 && health_timeout > 0)) && [[ -n ${svc_id_supervisor:-} ]]; then
-  "$bin/amsys-topic" echo health --json --timeout "$health_timeout" --dds "$rec_dds" \
-    --domain "$domain" --log-level warn </dev/null >"$out/logs/health.jsonl" 2>/dev/null &
+  net_args rec
+  topic=("$bin/amsys-topic" echo health --json --timeout "$health_timeout" --dds "$rec_dds"
+    --domain "$domain" --log-level warn "${net[@]}")
+  [[ $rec_kind != netns ]] || topic=(ip netns exec "$rec_ns" "${topic[@]}")
+  "${topic[@]}" </dev/null >"$out/logs/health.jsonl" 2>/dev/null &
   health_pid=$!
   end=$((SECONDS + health_timeout)) healthy=0 why=""
   while ((SECONDS < end && failed == 0 && interrupted == 0)); do
@@ -295,6 +422,7 @@ for n in "${order[@]}"; do
   fi
 done
 wait 2>/dev/null  # the log prefixers
+fetch_remote_logs
 
 if ((report)); then
   if "$bin/amsys-report" "$out" > >(prefixed report) 2>&1; then

@@ -157,14 +157,16 @@ TEST(Launcher, AServiceThatFailsFailsTheRun) {
   for (pid_t p : started_pids(r.out)) EXPECT_FALSE(alive(p)) << "pid " << p;
 }
 
-TEST(Launcher, RefusesAnotherHostAndUnknownKeysBeforeStartingAnything) {
+// Hosts in namespaces and over ssh: tests/deploy (label deploy).
+TEST(Launcher, RefusesAnUnknownHostKindAndUnknownKeysBeforeStartingAnything) {
   const fs::path d = fresh_dir("launch_refuse");
   std::string remote = health_service("supervisor", 4, "fastdds", -1, 0);
   remote.replace(remote.find("host: local"), 11, "host: robot1");
   const fs::path dep = write(d, "dep.yaml", deployment(kDomainFailing, remote));
   const auto r = test::run(launch(dep, d / "run"));
   EXPECT_EQ(r.exit_code, 2) << r.out;
-  EXPECT_NE(r.out.find("host 'robot1' for service 'supervisor': only 'local'"), std::string::npos)
+  EXPECT_NE(r.out.find("service 'supervisor': key 'host': unknown host kind 'robot1'"),
+            std::string::npos)
       << r.out;
   EXPECT_FALSE(fs::exists(d / "run")) << "nothing started, nothing written";
 
