@@ -14,11 +14,11 @@
 # status    prints the bench's namespaces, addresses and active faults; exit 1 when not up.
 # cut MS    takes the link down (ip link set down on the vehicle's veth) for MS milliseconds,
 #           then up again (and restores the multicast routes the kernel dropped with it).
-# loss P    drops P percent (0-100, whole) of the packets on the link, chosen at random (nftables
-#           numgen random), in the direction up (vehicle to ground), down (ground to vehicle)
-#           or both (default). Stays until `restore`.
-# multicast drop   drops every multicast packet on the link (the discovery of a network without
-#           multicast). Stays until `restore`.
+# loss P    drops P percent (0-100, whole) of the packets crossing the link, chosen at random
+#           (nftables numgen random), in the direction up (vehicle to ground), down (ground to
+#           vehicle) or both (default). Stays until `restore`.
+# multicast drop   drops every multicast packet crossing the link (a network without multicast;
+#           a host's own multicast still reaches itself). Stays until `restore`.
 # restore   removes every fault (the nftables table inet amsys_bench in both namespaces).
 #
 # Faults are rules in an nftables table inet amsys_bench inside each namespace, on the input
@@ -188,20 +188,24 @@ case "$cmd" in
     need_nft
     pct="${args[1]}" dir="${args[2]:-both}"
     # "up" is lost on the way to the ground (dropped at its input), "down" on the way back.
+    # Only what came from the other host: a host's own multicast, looped back to it, also
+    # arrives "from" its veth.
     targets=()
-    [[ $dir == up || $dir == both ]] && targets+=("$ns_g:$veth_g")
-    [[ $dir == down || $dir == both ]] && targets+=("$ns_v:$veth_v")
+    [[ $dir == up || $dir == both ]] && targets+=("$ns_g:$veth_g:$addr_v")
+    [[ $dir == down || $dir == both ]] && targets+=("$ns_v:$veth_v:$addr_g")
     for t in "${targets[@]}"; do
-      fault_table "${t%%:*}"
-      ip netns exec "${t%%:*}" nft "add rule inet $table input iifname ${t#*:} numgen random mod 100 < $pct counter drop"
+      IFS=: read -r n dev from <<<"$t"
+      fault_table "$n"
+      ip netns exec "$n" nft "add rule inet $table input iifname $dev ip saddr $from numgen random mod 100 < $pct counter drop"
     done
     echo "$prog: bench $name: dropping $pct % of packets ($dir)" ;;
   multicast)
     need_up
     need_nft
-    for t in "$ns_v:$veth_v" "$ns_g:$veth_g"; do
-      fault_table "${t%%:*}"
-      ip netns exec "${t%%:*}" nft "add rule inet $table input iifname ${t#*:} ip daddr 224.0.0.0/4 counter drop"
+    for t in "$ns_v:$veth_v:$addr_g" "$ns_g:$veth_g:$addr_v"; do
+      IFS=: read -r n dev from <<<"$t"
+      fault_table "$n"
+      ip netns exec "$n" nft "add rule inet $table input iifname $dev ip saddr $from ip daddr 224.0.0.0/4 counter drop"
     done
     echo "$prog: bench $name: dropping multicast on the link" ;;
 esac
