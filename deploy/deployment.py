@@ -382,15 +382,20 @@ def health(ids):
             h = json.loads(line)
         except json.JSONDecodeError:
             continue  # a line still being written
-        latest[h.get("service_id")] = h.get("state")
+        latest[h.get("service_id")] = (h.get("state"), h.get("last_error", ""))
         if h.get("state") == 0:
             ok.add(h.get("service_id"))
         if want <= ok:
             return 0
     names = {v: k for k, v in SERVICE_IDS.items()}
     states = {0: "ok", 1: "degraded", 2: "lost"}
-    bad = [f"{names.get(i, i)} {states.get(latest[i], latest[i]) if i in latest else 'unseen'}"
-           for i in sorted(want - ok)]
+    def said(i):  # "plant lost (not seen yet)": the supervisor's word, else "unseen"
+        if i not in latest:
+            return f"{names.get(i, i)} unseen"
+        state, why = latest[i]
+        return f"{names.get(i, i)} {states.get(state, state)}" + (f" ({why})" if why else "")
+
+    bad = [said(i) for i in sorted(want - ok)]
     print("never ok: " + ", ".join(bad), file=sys.stderr)
     return 1
 

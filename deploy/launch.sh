@@ -372,10 +372,15 @@ for n in "${dep_services[@]}"; do
   [[ -n ${!id:-} ]] && ids+="${ids:+,}${!id}"
 done
 if ((failed == 0 && interrupted == 0 && health_timeout > 0)) && [[ -n ${svc_id_supervisor:-} ]]; then
-  net_args rec
-  topic=("$bin/amsys-topic" echo health --json --timeout "$health_timeout" --dds "$rec_dds"
+  # Watched where the supervisor runs (else where the recorder does): across hosts, the services
+  # named "unseen" are then those the supervisor never matched.
+  w=rec w_dds="$rec_dds"
+  [[ $svc_supervisor_kind == ssh ]] || w=svc_supervisor w_dds="$svc_dds_supervisor"
+  w_kind="${w}_kind" w_ns="${w}_ns"
+  net_args "$w"
+  topic=("$bin/amsys-topic" echo health --json --timeout "$health_timeout" --dds "$w_dds"
     --domain "$domain" --log-level warn "${net[@]}")
-  [[ $rec_kind != netns ]] || topic=(ip netns exec "$rec_ns" "${topic[@]}")
+  [[ ${!w_kind} != netns ]] || topic=(ip netns exec "${!w_ns}" "${topic[@]}")
   "${topic[@]}" </dev/null >"$out/logs/health.jsonl" 2>/dev/null &
   health_pid=$!
   end=$((SECONDS + health_timeout)) healthy=0 why=""

@@ -68,8 +68,8 @@ void SupervisorNode::on_segment(double now_s) {
 void SupervisorNode::on_plant_state(const msg::PlantFaultState& s) {
   payload_ = s.payload_attached;
   payload_kg_ = s.payload_mass_kg;
-  if (s.failsafe != failsafe_) failsafe_since_ns_ = s.stamp_ns;
   failsafe_ = s.failsafe;
+  failsafe_stamp_ns_ = s.stamp_ns;
   plant_missed_ = s.missed_deadlines;
   if (plant_silent_since_ >= 0) plant_back_pending_ = true;
 }
@@ -115,9 +115,9 @@ void SupervisorNode::judge_silence(double now_s) {
   }
   if (!silent[0] && plant_silent_since_ >= 0 && plant_back_pending_) {
     r.info.push_back(fmt::format(
-        "plant heard again after {:.2f} s: failsafe {} (since plant time {:.3f} s), {} missed "
+        "plant heard again after {:.2f} s: failsafe {} at plant time {:.3f} s, {} missed "
         "command deadlines ({} during the silence)",
-        plant_gap_s_, failsafe_name(failsafe_), util::seconds(failsafe_since_ns_), plant_missed_,
+        plant_gap_s_, failsafe_name(failsafe_), util::seconds(failsafe_stamp_ns_), plant_missed_,
         plant_missed_ - plant_missed_before_));
     plant_silent_since_ = -1;
     plant_gap_s_ = 0;

@@ -84,7 +84,7 @@ class SupervisorNode {
   bool plant_back_pending_ = false;
   double now_s_ = 0;
   std::uint8_t failsafe_ = 0;
-  std::int64_t failsafe_since_ns_ = 0;
+  std::int64_t failsafe_stamp_ns_ = 0;  // the stamp of the last fault state
   std::uint32_t plant_missed_ = 0;
   std::uint32_t plant_missed_before_ = 0;  // at the start of the plant's last silence
 };
