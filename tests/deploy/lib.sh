@@ -51,3 +51,36 @@ finish() {
   fi
   echo "all checks passed"
 }
+
+mono() { python3 -c 'import time; print(f"{time.monotonic():.6f}")'; }
+
+# The supervisor's health samples as a host sees them, each line "MONOTONIC_S JSON", into FILE,
+# in the background (its pid in health_pid): NS VENDOR SECONDS FILE [--dds-peers P].
+watch_health() {
+  local ns="$1" dds="$2" secs="$3" file="$4"
+  shift 4
+  local itf
+  itf="$(ip -n "$ns" -4 -o addr show | awk '$2 != "lo" {split($4, a, "/"); print a[1]; exit}')"
+  ip netns exec "$ns" "$bin/amsys-topic" echo health --json --timeout "$secs" --dds "$dds" \
+    --domain "$DOMAIN" --dds-interface "$itf" --log-level warn "$@" </dev/null 2>/dev/null |
+    python3 -u -c 'import sys, time
+for line in sys.stdin:
+    print(f"{time.monotonic():.6f} {line}", end="", flush=True)' >"$file" &
+  health_pid=$!
+}
+
+# Waits up to SECONDS for PATTERN in FILE; 0 when it appeared.
+wait_for() {  # FILE PATTERN SECONDS
+  local end=$((SECONDS + $3))
+  while ((SECONDS < end)); do
+    grep -q -- "$2" "$1" 2>/dev/null && return 0
+    sleep 0.1
+  done
+  return 1
+}
+
+logged() {  # FILE COMMAND...: runs COMMAND with its output into FILE (for check)
+  local file="$1"
+  shift
+  "$@" >"$file" 2>&1
+}
