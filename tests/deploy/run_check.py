@@ -197,7 +197,9 @@ def cmd_cut(a):
               f"first plant report after: {heard}")
         # The end effector: 0.5 s moving RMS of the EE error back under 1 cm after the link.
         i = bisect.bisect_left(mrms_t, up_stamp)
-        peak = max((x[1] for x in mrms[bisect.bisect_left(mrms_t, up_stamp - (up - down)):i + 3000]),
+        # The peak from the cut to 3 s after the link returned (reference.csv may be decimated).
+        peak = max((x[1] for x in mrms[bisect.bisect_left(mrms_t, up_stamp - (up - down)):
+                                       bisect.bisect_left(mrms_t, up_stamp + 3.0)]),
                    default=float("nan"))
         j = i
         while j < len(mrms) and mrms[j][1] >= 0.01:
