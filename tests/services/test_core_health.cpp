@@ -248,7 +248,7 @@ TEST(SupervisorSilence, NamesASilentHostAndTheServiceWaitingForItThenThePlantsFa
   for (const auto& line : back.info) info += line + "\n";
   EXPECT_TRUE(contains(info, "plant heard again after 0.6")) << info;
   EXPECT_TRUE(contains(info,
-                       "failsafe safe descent (since plant time 2.020 s), 42 missed command "
+                       "failsafe safe descent at plant time 2.020 s, 42 missed command "
                        "deadlines (42 during the silence)"))
       << info;
   EXPECT_TRUE(contains(info, "every service heard again")) << info;
