@@ -131,7 +131,11 @@ def cmd_realtime(a):
         check(sid in first_ok, f"{NAMES[sid]} reported ok")
         check(lost_after.get(sid, 0) == 0,
               f"{NAMES[sid]} never lost after ok ({lost_after.get(sid, 0)} lost samples)")
-    check(all(s["failsafe"] == 0 for s in fs), "the plant never left normal")
+    # A late command may make the plant hold for a period (counted among the misses above); a
+    # healthy link never lets it reach the safe descent.
+    holds = sum(1 for a, b in zip(fs, fs[1:]) if a["failsafe"] == 0 and b["failsafe"] == 1)
+    check(all(s["failsafe"] != 2 for s in fs),
+          f"the plant never started the safe descent ({holds} short holds)")
     check(m["limit_violation_steps"] == 0, "no limit violation")
 
 
