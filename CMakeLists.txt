@@ -46,6 +46,7 @@ find_package(fastcdr REQUIRED)
 find_package(fastrtps 2.9 REQUIRED)
 find_package(CycloneDDS 0.10 REQUIRED)
 find_package(Threads REQUIRED)
+find_package(OpenSSL 3 REQUIRED)  # DDS Security: keystore checks and amsys-security
 
 enable_testing()
 include(GoogleTest)

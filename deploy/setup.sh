@@ -28,7 +28,7 @@ packages=(
   cmake ninja-build g++ pkg-config git
   libeigen3-dev libspdlog-dev libcli11-dev libyaml-cpp-dev nlohmann-json3-dev
   libgtest-dev libgmock-dev libbenchmark-dev
-  libfastrtps-dev fastddsgen cyclonedds-dev cyclonedds-tools
+  libfastrtps-dev fastddsgen cyclonedds-dev cyclonedds-tools libssl-dev
   python3 python3-matplotlib iproute2 procps
 )
 

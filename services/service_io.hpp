@@ -39,6 +39,9 @@ inline std::unique_ptr<transport::Participant> make_participant(const ServiceOpt
       o.common.dds, o.common.domain, o.common.dds_interface, name);
   config.mode = o.lockstep() ? transport::LoopMode::lockstep : transport::LoopMode::realtime;
   config.control_period = std::chrono::nanoseconds(util::nanoseconds(control_period_s));
+  // The service's identity is its own name: amsys-plant is "plant" (deploy/security/policy.yaml).
+  config.security = transport::security_config(o.common.security, o.common.security_identity,
+                                               name.substr(name.find('-') + 1));
   return transport::Participant::create(config);
 }
 

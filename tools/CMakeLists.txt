@@ -1,5 +1,5 @@
 # One folder per tool; each brings its own CMakeLists.txt.
-foreach(d topic latency sim report record fault)
+foreach(d topic latency sim report record fault security)
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${d}/CMakeLists.txt)
     add_subdirectory(${d})
   endif()

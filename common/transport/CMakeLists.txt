@@ -9,10 +9,20 @@ add_library(amsys_transport
   src/common.cpp
   src/topics.cpp
   src/net.cpp
+  src/security.cpp
   src/fastdds_backend.cpp
   src/cyclonedds_backend.cpp)
 target_include_directories(amsys_transport PUBLIC include)
 target_compile_options(amsys_transport PRIVATE ${AMSYS_WARNINGS})
 target_link_libraries(amsys_transport
   PUBLIC amsys_util nlohmann_json::nlohmann_json
-  PRIVATE amsys_idl_fastdds amsys_idl_cyclonedds)
+  PRIVATE amsys_idl_fastdds amsys_idl_cyclonedds OpenSSL::Crypto)
+# Cyclone DDS loads its DDS Security plugins by path; Debian keeps them outside the linker's path.
+find_path(AMSYS_CYCLONE_SECURITY_DIR libdds_security_auth.so
+  PATHS /usr/lib/${CMAKE_LIBRARY_ARCHITECTURE}/libddsc0debian /usr/lib/${CMAKE_LIBRARY_ARCHITECTURE}
+  NO_DEFAULT_PATH)
+if(NOT AMSYS_CYCLONE_SECURITY_DIR)
+  message(FATAL_ERROR "Cyclone DDS security plugins (libdds_security_auth.so) not found")
+endif()
+target_compile_definitions(amsys_transport PRIVATE
+  AMSYS_CYCLONE_SECURITY_DIR="${AMSYS_CYCLONE_SECURITY_DIR}")

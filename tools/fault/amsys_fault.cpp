@@ -182,8 +182,9 @@ int run_command(FaultFlags& f, const util::CommonOptions& options,
   util::install_shutdown_handlers();
   // Everything is checked before any DDS entity exists: a bad value publishes nothing.
   const double timeout_s = fault::parse_timeout(timeout_text);
-  const ParticipantConfig config =
+  ParticipantConfig config =
       make_participant_config(options.dds, options.domain, options.dds_interface, "amsys-fault");
+  config.security = security_config(options.security, options.security_identity, "operator");
   if (*f.status) return show_status(config, timeout_s, f.json);
   const std::uint32_t id = fault::random_command_id();
   if (*f.inject) {

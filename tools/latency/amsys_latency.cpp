@@ -53,8 +53,9 @@ double percentile(const std::vector<double>& sorted, double p) {
 int run_pong(const util::CommonOptions& o, int cpu, bool realtime) {
   util::pin_to_cpu(cpu);  // before DDS starts its threads, so they inherit the core
   if (realtime) util::try_realtime_priority(80);
-  auto participant =
-      Participant::create(make_participant_config(o.dds, o.domain, "", "amsys-latency-pong"));
+  ParticipantConfig config = make_participant_config(o.dds, o.domain, "", "amsys-latency-pong");
+  config.security = security_config(o.security, o.security_identity, "operator");
+  auto participant = Participant::create(config);
   auto writer = participant->writer<msg::LatencyPong>(TopicId::latency_pong);
   std::atomic<bool> stop{false};
   std::atomic<std::int64_t> last_ns{util::monotonic_ns()};
@@ -99,6 +100,12 @@ pid_t start_pong(const util::CommonOptions& o, const PingOptions& p, const char*
         self,           "pong",  "--dds",     p.pong_dds.c_str(), "--domain",
         domain.c_str(), "--cpu", cpu.c_str(), "--log-level",      o.log_level.c_str()};
     if (p.realtime) args.push_back("--realtime");
+    if (!o.security.empty()) {
+      args.insert(args.begin() + 2, {"--security", o.security.c_str()});
+      if (!o.security_identity.empty()) {
+        args.insert(args.begin() + 4, {"--security-identity", o.security_identity.c_str()});
+      }
+    }
     args.push_back(nullptr);
     execv("/proc/self/exe", const_cast<char* const*>(args.data()));
     _exit(127);
@@ -220,8 +227,10 @@ int run_ping(const util::CommonOptions& o, const PingOptions& p, const char* sel
   if (p.realtime && !util::try_realtime_priority(80)) {
     std::fprintf(stderr, "amsys-latency: SCHED_FIFO not permitted; running without it\n");
   }
-  auto participant =
-      Participant::create(make_participant_config(p.ping_dds, o.domain, "", "amsys-latency-ping"));
+  ParticipantConfig config =
+      make_participant_config(p.ping_dds, o.domain, "", "amsys-latency-ping");
+  config.security = security_config(o.security, o.security_identity, "operator");
+  auto participant = Participant::create(config);
   auto writer = participant->writer<msg::LatencyPing>(TopicId::latency_ping);
   PongMailbox pongs;
   auto reader = participant->reader<msg::LatencyPong>(
@@ -322,6 +331,11 @@ int main(int argc, char** argv) {
   util::CommonOptions options;
   app.add_option("--domain", options.domain, "DDS domain id, 0-232")->capture_default_str();
   util::add_log_option(app, options);
+  app.add_option("--security", options.security,
+                 "DDS Security on both sides: the keystore folder made by amsys-security "
+                 "(docs/security.md); default: no security");
+  app.add_option("--security-identity", options.security_identity,
+                 "with --security: the identity of both sides (default: operator)");
 
   PingOptions p;
   auto* ping =

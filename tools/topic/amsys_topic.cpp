@@ -34,10 +34,14 @@ TopicId topic_arg(const std::string& name) {
   return *id;
 }
 
-std::unique_ptr<Participant> open(const util::CommonOptions& o, const std::string& lockstep) {
+// `identity`: the default DDS Security identity (pub writes as the operator; list, echo and hz
+// read as the read-only observer).
+std::unique_ptr<Participant> open(const util::CommonOptions& o, const std::string& lockstep,
+                                  const std::string& identity = "observer") {
   ParticipantConfig config =
       make_participant_config(o.dds, o.domain, o.dds_interface, "amsys-topic");
   if (lockstep == "lockstep") config.mode = LoopMode::lockstep;
+  config.security = security_config(o.security, o.security_identity, identity);
   return Participant::create(config);
 }
 
@@ -142,7 +146,7 @@ int cmd_pub(const util::CommonOptions& o, TopicId id, const std::string& text, d
     } catch (const MessageJsonError& e) {
       throw UsageError(std::string(msg::MessageTraits<T>::name) + ": " + e.what());
     }
-    auto participant = open(o, mode);
+    auto participant = open(o, mode, "operator");
     auto writer = participant->writer<T>(id);
     if (!writer->wait_for_match(std::chrono::duration_cast<std::chrono::nanoseconds>(
             std::chrono::duration<double>(wait_s)))) {

@@ -6,7 +6,7 @@
 // (docs/architecture.md, "Transport API").
 //
 // A vendor is VendorOf<Participant, Writer, Reader, its type table>:
-// - Participant is constructed from a ParticipantConfig and has discovered();
+// - Participant is constructed from a ParticipantConfig and has discovered() and guid_prefix();
 // - Writer is constructed from (Participant&, TopicSpec, QosPolicy, WriterListener&); sample() is
 //   its one vendor sample, write() writes it, wait_for_acks(timeout) waits for acknowledgments;
 // - Reader is constructed from (Participant&, TopicSpec, QosPolicy, ReaderListener&) and hands
@@ -242,6 +242,7 @@ class BackendOf final : public Backend {
                                          std::move(events));
   }
   std::vector<DiscoveredEndpoint> discovered() override { return participant_->discovered(); }
+  std::string guid_prefix() override { return participant_->guid_prefix(); }
 
  private:
   std::shared_ptr<typename V::Participant> participant_;

@@ -1,3 +1,5 @@
+#include <spdlog/spdlog.h>
+
 #include <thread>
 
 #include "amsys/transport/transport.hpp"
@@ -40,6 +42,15 @@ ParticipantConfig make_participant_config(const std::string& dds_flag, int domai
   return config;
 }
 
+SecurityConfig security_config(const std::string& keystore, const std::string& identity,
+                               const std::string& default_identity) {
+  if (keystore.empty()) {
+    if (!identity.empty()) throw UsageError("--security-identity needs --security KEYSTORE");
+    return {};
+  }
+  return SecurityConfig{keystore, identity.empty() ? default_identity : identity};
+}
+
 std::unique_ptr<Participant> Participant::create(const ParticipantConfig& config) {
   if (config.domain < 0 || config.domain > kMaxDomainId) {
     throw UsageError("domain id " + std::to_string(config.domain) + " out of range (0-" +
@@ -48,7 +59,12 @@ std::unique_ptr<Participant> Participant::create(const ParticipantConfig& config
   std::unique_ptr<detail::Backend> backend = config.vendor == Vendor::fastdds
                                                  ? detail::make_fastdds_backend(config)
                                                  : detail::make_cyclonedds_backend(config);
-  return std::unique_ptr<Participant>(new Participant(config, std::move(backend)));
+  auto participant = std::unique_ptr<Participant>(new Participant(config, std::move(backend)));
+  if (!config.security.keystore.empty()) {
+    spdlog::info("DDS Security on: identity {} ({}), GUID prefix {}", config.security.identity,
+                 vendor_name(config.vendor), participant->guid_prefix());
+  }
+  return participant;
 }
 
 namespace detail {

@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <mutex>
 
+#include "amsys/transport/security.hpp"
 #include "amsys/transport/transport.hpp"
 #include "backend_common.hpp"
 #include "copy_fields.hpp"
@@ -112,6 +113,30 @@ std::string make_config(const ParticipantConfig& config) {
   return xml;
 }
 
+// The builtin plugins of DDS Security as participant properties: the plugin libraries by path
+// (Debian installs them outside the loader's path), the keystore's files as file: URIs.
+void set_security(dds_qos_t* q, const SecurityFiles& f) {
+  const std::string dir = AMSYS_CYCLONE_SECURITY_DIR;
+  const auto plugin = [&](const std::string& kind, const std::string& lib,
+                          const std::string& suffix) {
+    dds_qset_prop(q, ("dds.sec." + kind + ".library.path").c_str(),
+                  (dir + "/libdds_security_" + lib + ".so").c_str());
+    dds_qset_prop(q, ("dds.sec." + kind + ".library.init").c_str(), ("init_" + suffix).c_str());
+    dds_qset_prop(q, ("dds.sec." + kind + ".library.finalize").c_str(),
+                  ("finalize_" + suffix).c_str());
+  };
+  const auto uri = [](const std::string& path) { return "file:" + path; };
+  plugin("auth", "auth", "authentication");
+  plugin("access", "ac", "access_control");
+  plugin("crypto", "crypto", "crypto");
+  dds_qset_prop(q, "dds.sec.auth.identity_ca", uri(f.identity_ca).c_str());
+  dds_qset_prop(q, "dds.sec.auth.identity_certificate", uri(f.identity_certificate).c_str());
+  dds_qset_prop(q, "dds.sec.auth.private_key", uri(f.private_key).c_str());
+  dds_qset_prop(q, "dds.sec.access.permissions_ca", uri(f.permissions_ca).c_str());
+  dds_qset_prop(q, "dds.sec.access.governance", uri(f.governance).c_str());
+  dds_qset_prop(q, "dds.sec.access.permissions", uri(f.permissions).c_str());
+}
+
 // ---- entities ---------------------------------------------------------------------------------
 class CycloneParticipant {
  public:
@@ -125,16 +150,41 @@ class CycloneParticipant {
     }
     QosHandle qos;
     dds_qset_entity_name(qos.q, config.name.c_str());
+    const auto security = participant_security(config);
+    if (security) set_security(qos.q, *security);
     participant_ =
         checked(dds_create_participant(static_cast<dds_domainid_t>(config.domain), qos.q, nullptr),
-                "dds_create_participant");
+                config.security.keystore.empty() ? "dds_create_participant"
+                                                 : "dds_create_participant (DDS Security)");
+    std::lock_guard lock(process_mutex());
+    ++live_count();
+    if (security) secure_seen() = true;
   }
   // The domain stays until the process ends: other participants of this process may share it.
-  ~CycloneParticipant() { dds_delete(participant_); }
+  // With DDS Security, a domain left to the end of the process crashed it on the way out (the
+  // security plugins' threads still ran): once a secure participant existed, the last participant
+  // of the process deletes every domain.
+  ~CycloneParticipant() {
+    dds_delete(participant_);
+    std::lock_guard lock(process_mutex());
+    if (--live_count() == 0 && secure_seen()) dds_delete(DDS_CYCLONEDDS_HANDLE);
+  }
   CycloneParticipant(const CycloneParticipant&) = delete;
   CycloneParticipant& operator=(const CycloneParticipant&) = delete;
 
   dds_entity_t handle() const { return participant_; }
+
+  std::string guid_prefix() const {
+    dds_guid_t guid{};
+    check(dds_get_guid(participant_, &guid), "dds_get_guid");
+    static const char* digits = "0123456789abcdef";
+    std::string out;
+    for (int i = 0; i < 12; ++i) {
+      out += digits[guid.v[i] >> 4];
+      out += digits[guid.v[i] & 15];
+    }
+    return out;
+  }
 
   dds_entity_t topic(const TopicSpec& spec) {
     std::lock_guard lock(mutex_);
@@ -177,6 +227,19 @@ class CycloneParticipant {
           {e->topic_name ? e->topic_name : "", e->type_name ? e->type_name : "", writers});
     }
     if (n > 0) dds_return_loan(reader, samples, n);
+  }
+
+  static std::mutex& process_mutex() {
+    static std::mutex m;
+    return m;
+  }
+  static int& live_count() {
+    static int n = 0;
+    return n;
+  }
+  static bool& secure_seen() {
+    static bool seen = false;
+    return seen;
   }
 
   std::mutex mutex_;

@@ -21,6 +21,7 @@
 #include <mutex>
 #include <sstream>
 
+#include "amsys/transport/security.hpp"
 #include "amsys/transport/transport.hpp"
 #include "backend_common.hpp"
 #include "copy_fields.hpp"
@@ -133,6 +134,34 @@ rtps::Locator_t udp_locator(const std::string& ipv4, std::uint32_t port = 0) {
   return locator;
 }
 
+// The builtin plugins of DDS Security, from the keystore's files; Fast DDS reads only absolute
+// file:// URIs (docs/security.md).
+void set_security(fdds::DomainParticipantQos& qos, const SecurityFiles& f) {
+  auto& p = qos.properties().properties();
+  const auto uri = [](const std::string& path) { return "file://" + path; };
+  const std::string auth = "dds.sec.auth.builtin.PKI-DH.";
+  const std::string access = "dds.sec.access.builtin.Access-Permissions.";
+  p.emplace_back("dds.sec.auth.plugin", "builtin.PKI-DH");
+  p.emplace_back(auth + "identity_ca", uri(f.identity_ca));
+  p.emplace_back(auth + "identity_certificate", uri(f.identity_certificate));
+  p.emplace_back(auth + "private_key", uri(f.private_key));
+  p.emplace_back("dds.sec.access.plugin", "builtin.Access-Permissions");
+  p.emplace_back(access + "permissions_ca", uri(f.permissions_ca));
+  p.emplace_back(access + "governance", uri(f.governance));
+  p.emplace_back(access + "permissions", uri(f.permissions));
+  p.emplace_back("dds.sec.crypto.plugin", "builtin.AES-GCM-GMAC");
+}
+
+std::string hex_of(const unsigned char* bytes, std::size_t n) {
+  static const char* digits = "0123456789abcdef";
+  std::string out;
+  for (std::size_t i = 0; i < n; ++i) {
+    out += digits[bytes[i] >> 4];
+    out += digits[bytes[i] & 15];
+  }
+  return out;
+}
+
 std::string rc_text(const ReturnCode& rc) {
   return std::to_string(rc());
 }
@@ -172,12 +201,14 @@ class FastParticipant final : public fdds::DomainParticipantListener {
     // (docs/architecture.md, "QoS table").
     builtin.discovery_config.leaseDuration = Duration_t(1, 0);
     builtin.discovery_config.leaseDuration_announcementperiod = Duration_t(0, 200000000);
+    if (const auto security = participant_security(config)) set_security(qos, *security);
 
     participant_ = fdds::DomainParticipantFactory::get_instance()->create_participant(
         config.domain, qos, this, fdds::StatusMask::none());
     if (participant_ == nullptr) {
       throw TransportError("fastdds: create_participant(domain " + std::to_string(config.domain) +
-                           ") failed");
+                           ") failed" +
+                           (config.security.keystore.empty() ? "" : " (DDS Security refused it)"));
     }
     publisher_ = participant_->create_publisher(fdds::PUBLISHER_QOS_DEFAULT);
     subscriber_ = participant_->create_subscriber(fdds::SUBSCRIBER_QOS_DEFAULT);
@@ -213,6 +244,11 @@ class FastParticipant final : public fdds::DomainParticipantListener {
   fdds::TypeSupport type_support(const TopicSpec& spec) {
     return participant_->find_type(
         std::string(fdds::TypeSupport(type_of(spec.kind).make_type()).get_type_name()));
+  }
+
+  std::string guid_prefix() const {
+    const auto& prefix = participant_->guid().guidPrefix;
+    return hex_of(prefix.value, rtps::GuidPrefix_t::size);
   }
 
   fdds::Publisher* publisher() const { return publisher_; }

@@ -15,6 +15,12 @@ void add_common_options(CLI::App& app, CommonOptions& options, const std::string
   if (!config_help.empty()) app.add_option("--config", options.config, config_help);
   app.add_option("--dds-interface", options.dds_interface,
                  "network interface name or IPv4 address DDS may use (default: loopback only)");
+  app.add_option("--security", options.security,
+                 "DDS Security: the keystore folder made by amsys-security (docs/security.md); "
+                 "default: no security");
+  app.add_option("--security-identity", options.security_identity,
+                 "with --security: the identity to use from the keystore (default: this "
+                 "executable's own, as deploy/security/policy.yaml names it)");
   add_log_option(app, options);
 }
 

@@ -117,6 +117,7 @@ int record_topics(RecordFlags& f, const util::CommonOptions& options, const char
   // Everything that can be wrong with the arguments is found before DDS starts.
   ParticipantConfig config =
       make_participant_config(options.dds, options.domain, options.dds_interface, "amsys-record");
+  config.security = security_config(options.security, options.security_identity, "observer");
   config.mode = f.mode == "lockstep" ? LoopMode::lockstep : LoopMode::realtime;
   const std::vector<TopicId> chosen = record::parse_topics(f.topics_text);
   std::optional<planning::Scenario> scenario;

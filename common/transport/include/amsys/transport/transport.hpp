@@ -34,6 +34,13 @@ inline constexpr int kMaxDomainId = 232;  // RTPS port formula keeps ports below
 Vendor parse_vendor(std::string_view name);
 std::string_view vendor_name(Vendor vendor);
 
+// DDS Security (docs/security.md): the keystore amsys-security made and the identity in it. An
+// empty keystore: no security, as without --security.
+struct SecurityConfig {
+  std::string keystore;
+  std::string identity;  // KEYSTORE/identities/IDENTITY.VENDOR/ holds its certificate and key
+};
+
 struct ParticipantConfig {
   Vendor vendor = kDefaultVendor;
   int domain = 0;
@@ -43,12 +50,18 @@ struct ParticipantConfig {
   std::string name = "amsys";
   LoopMode mode = LoopMode::realtime;
   std::chrono::nanoseconds control_period = std::chrono::milliseconds(1);
+  SecurityConfig security;
 };
 
 // Resolves --dds (or AMSYS_DDS, or the default), checks the domain id and the interface;
 // throws UsageError with a one-line reason.
 ParticipantConfig make_participant_config(const std::string& dds_flag, int domain,
                                           const std::string& interface, const std::string& name);
+
+// --security KEYSTORE and --security-identity NAME: NAME, or `default_identity` when empty.
+// Without a keystore, no security (the identity is then ignored).
+SecurityConfig security_config(const std::string& keystore, const std::string& identity,
+                               const std::string& default_identity);
 
 // Raised when a DDS entity cannot be created; the message names the vendor call that failed.
 class TransportError : public std::runtime_error {
@@ -117,6 +130,7 @@ class Backend {
                                                     SampleCallback on_data,
                                                     ReaderEvents events) = 0;
   virtual std::vector<DiscoveredEndpoint> discovered() = 0;
+  virtual std::string guid_prefix() = 0;
 };
 
 std::unique_ptr<Backend> make_fastdds_backend(const ParticipantConfig& config);
@@ -202,6 +216,10 @@ class Participant {
 
   // Endpoints of other participants (and this one) seen on the domain so far.
   std::vector<DiscoveredEndpoint> discovered() { return backend_->discovered(); }
+
+  // This participant's RTPS GUID prefix, 24 hex digits. Under DDS Security its first 6 bytes
+  // derive from the identity certificate's subject (docs/security.md, "Who starts the handshake").
+  std::string guid_prefix() { return backend_->guid_prefix(); }
 
   Qos qos_of(TopicId topic) const { return topic_qos(topic, config_.mode, config_.control_period); }
 

@@ -12,10 +12,13 @@ struct CommonOptions {
   int domain = 0;      // DDS domain id
   std::string config;  // YAML file; meaning depends on the executable
   std::string log_level = "info";
-  std::string dds_interface;  // empty: loopback only
+  std::string dds_interface;      // empty: loopback only
+  std::string security;           // DDS Security keystore folder; empty: no security
+  std::string security_identity;  // identity in it; empty: the executable's own
 };
 
-// Adds --dds, --domain, --config, --log-level and --dds-interface to `app`.
+// Adds --dds, --domain, --config, --log-level, --dds-interface, --security and
+// --security-identity to `app`.
 // `config_help` says what --config is for this executable; empty omits the flag.
 void add_common_options(CLI::App& app, CommonOptions& options, const std::string& config_help);
 
