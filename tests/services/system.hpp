@@ -14,6 +14,7 @@ struct Vendors {
   std::string plant = "fastdds", estimator = "fastdds", planner = "fastdds", controller = "fastdds",
               supervisor = "fastdds";
   std::vector<std::string> plant_args{};  // extra arguments of the plant
+  std::vector<std::string> all_args{};    // extra arguments of every service (e.g. --security)
 };
 
 inline std::string scenario_path(const std::string& name) {
@@ -28,7 +29,8 @@ class System {
         mode_(mode),
         scenario_(scenario),
         log_dir_(log_dir),
-        plant_args_(v.plant_args) {
+        plant_args_(v.plant_args),
+        all_args_(v.all_args) {
     start("estimator", v.estimator, false);
     start("planner", v.planner, true);
     start("controller", v.controller, true);
@@ -55,6 +57,7 @@ class System {
       args.push_back(name == "supervisor" || name == "planner" ? "0" : "1");
     }
     if (name == "plant") args.insert(args.end(), plant_args_.begin(), plant_args_.end());
+    args.insert(args.end(), all_args_.begin(), all_args_.end());
     const std::string log = log_dir_ + "/" + name + (restarts_++ > 4 ? "-restart" : "") + ".log";
     logs_[index(name)] = log;
     children_[index(name)] = std::make_unique<Child>(args, log);
@@ -105,6 +108,7 @@ class System {
   int domain_;
   std::string mode_, scenario_, log_dir_;
   std::vector<std::string> plant_args_;
+  std::vector<std::string> all_args_;
   int restarts_ = 0;
   static constexpr const char* kRtPriority = "50";
   std::string logs_[5];
