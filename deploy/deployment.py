@@ -20,7 +20,8 @@ PROG = "launch.sh"
 # What the launcher knows per service; `host` is open for other hosts later, only local runs now.
 SERVICE_KEYS = {"name", "executable", "host", "dds", "core", "args"}
 RECORDER_KEYS = {"dds", "core", "args"}
-TOP_KEYS = {"name", "description", "domain", "dds", "recorder", "services", "ends_with"}
+TOP_KEYS = {"name", "description", "domain", "dds", "recorder", "services", "ends_with", "security"}
+SECURITY_KEYS = {"keystore"}
 VENDORS = {"fastdds", "cyclonedds"}
 SERVICE_IDS = {"plant": 0, "estimator": 1, "planner": 2, "controller": 3, "supervisor": 4}
 
@@ -211,7 +212,13 @@ def load(path):
     if ends_with not in names:
         raise DeploymentError(f"{path}: key 'ends_with': no service '{ends_with}' (the run ends "
                               "when it exits)")
+    sec = d.get("security") or {}
+    if not isinstance(sec, dict):
+        raise DeploymentError(f"{path}: key 'security': must be a mapping (keystore)")
+    check_keys(sec, SECURITY_KEYS, f"{path}: key 'security'")
+    keystore = str(sec.get("keystore", ""))
     return {"name": d["name"], "domain": domain, "services": services, "ends_with": ends_with,
+            "keystore": keystore,
             "recorder": {"dds": rec_dds, "core": as_core(rec.get("core"), f"{path}: recorder"),
                          "args": as_args(rec.get("args"), f"{path}: recorder")}}
 
@@ -222,7 +229,8 @@ def emit_bash(dep):
            f"dep_ends_with={q(dep['ends_with'])}",
            f"dep_services=({' '.join(q(s['name']) for s in dep['services'])})",
            f"rec_dds={q(dep['recorder']['dds'])}", f"rec_core={q(dep['recorder']['core'])}",
-           f"rec_args=({' '.join(q(a) for a in dep['recorder']['args'])})"]
+           f"rec_args=({' '.join(q(a) for a in dep['recorder']['args'])})",
+           f"dep_keystore={q(dep['keystore'])}"]
     for s in dep["services"]:
         v = s["name"].replace("-", "_")
         out += [f"svc_exe_{v}={q(s['executable'])}", f"svc_host_{v}={q(s['host'])}",

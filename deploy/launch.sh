@@ -3,7 +3,7 @@
 #
 #   deploy/launch.sh --scenario deploy/scenarios/paper.yaml [--deployment FILE] [--mode realtime|lockstep]
 #                    [--out DIR] [--domain N] [--bin DIR] [--log-level L] [--health-timeout S]
-#                    [--grace S] [--timeout S] [--no-report]
+#                    [--grace S] [--timeout S] [--no-report] [--security KEYSTORE]
 #
 # Starts amsys-record into DIR, then every service of the deployment file (its vendor, CPU core
 # and extra arguments; host: local only for now), each one's output streamed with a "[name] "
@@ -34,6 +34,8 @@ Options:
   --timeout S         give up on a run that has not ended after S seconds of wall time
                       (default: realtime 2 x duration + 60, lockstep 10 x duration + 120)
   --no-report         do not run amsys-report at the end
+  --security KEYSTORE DDS Security on: every process gets --security KEYSTORE (a keystore made by
+                      amsys-security; default: the deployment's security.keystore, else none)
 EOF
 }
 
@@ -45,11 +47,11 @@ say() { echo "$prog: $*" >&2; }
 
 deployment="$root/deploy/deployments/single-host.yaml"
 scenario="" mode="realtime" out="" domain_flag="" bin="${AMSYS_BIN:-$root/build/bin}"
-log_level="info" health_timeout=20 grace=5 max_wall="" report=1
+log_level="info" health_timeout=20 grace=5 max_wall="" report=1 security_flag=""
 while (($#)); do
   case "$1" in
     -h | --help) usage; exit 0 ;;
-    --deployment | --scenario | --mode | --out | --domain | --bin | --log-level | --health-timeout | --grace | --timeout)
+    --deployment | --scenario | --mode | --out | --domain | --bin | --log-level | --health-timeout | --grace | --timeout | --security)
       (($# >= 2)) || die_usage "$1 needs a value (see --help)"
       case "$1" in
         --deployment) deployment="$2" ;;
@@ -62,6 +64,7 @@ while (($#)); do
         --health-timeout) health_timeout="$2" ;;
         --grace) grace="$2" ;;
         --timeout) max_wall="$2" ;;
+        --security) security_flag="$2" ;;
       esac
       shift 2 ;;
     --no-report) report=0; shift ;;
@@ -83,6 +86,15 @@ eval "$parsed"
 domain="${domain_flag:-$dep_domain}"
 [[ $domain =~ ^[0-9]+$ ]] && ((domain <= 232)) || die_usage "--domain: 0..232, got '$domain'"
 scenario="$(cd "$(dirname "$scenario")" && pwd)/$(basename "$scenario")"
+# DDS Security: the flag, else the deployment's keystore (relative to the checkout).
+keystore="${security_flag:-$dep_keystore}"
+security_args=()
+if [[ -n $keystore ]]; then
+  [[ -n $security_flag || $keystore == /* ]] || keystore="$root/$keystore"
+  [[ -d $keystore ]] || die_usage "security keystore $keystore: no such folder (make one with amsys-security, docs/security.md)"
+  keystore="$(cd "$keystore" && pwd)"
+  security_args=(--security "$keystore")
+fi
 duration="$(sed -n 's/^duration_s:[[:space:]]*\([0-9.eE+-]*\).*/\1/p' "$scenario" | head -n 1)"
 [[ -n $duration ]] || die_usage "$scenario: no top-level duration_s"
 duration_s="$(printf '%.0f' "$duration")"
@@ -193,6 +205,7 @@ check_ended() {  # NAME -> 0 if still running
 
 say "deployment $dep_name ($deployment), $mode mode, domain $domain, scenario $scenario ($duration s)"
 say "run folder: $out"
+[[ -z $keystore ]] || say "DDS Security on: keystore $keystore"
 
 # The controller profile, for metrics.json: the controller's --profile argument, else its default
 # as its --help states it.
@@ -205,7 +218,7 @@ if [[ -n ${svc_exe_controller:-} ]]; then
   done
 fi
 rec_cmd=("$bin/amsys-record" --out "$out" --mode "$mode" --dds "$rec_dds" --domain "$domain"
-  --scenario "$scenario" --log-level "$log_level")
+  --scenario "$scenario" --log-level "$log_level" "${security_args[@]}")
 [[ -z $controller_profile ]] || rec_cmd+=(--profile "$controller_profile")
 start record "$rec_core" "${rec_cmd[@]}" "${rec_args[@]}"
 for ((t = 0; t < 100; t++)); do
@@ -223,7 +236,8 @@ if ((failed == 0)); then
     v="${n//-/_}"
     exe="svc_exe_$v" dds="svc_dds_$v" core="svc_core_$v" args="svc_args_$v[@]"
     path="$(exe_path "${!exe}")"
-    cmd=("$path" --dds "${!dds}" --domain "$domain" --mode "$mode" --log-level "$log_level")
+    cmd=("$path" --dds "${!dds}" --domain "$domain" --mode "$mode" --log-level "$log_level"
+      "${security_args[@]}")
     if timeout -k 1 5 "$path" --help 2>/dev/null </dev/null | grep -q -- "--scenario"; then
       cmd+=(--scenario "$scenario")
     fi
@@ -249,7 +263,7 @@ for n in "${dep_services[@]}"; do
 done
 if ((failed == 0 && interrupted == 0 && health_timeout > 0)) && [[ -n ${svc_id_supervisor:-} ]]; then
   "$bin/amsys-topic" echo health --json --timeout "$health_timeout" --dds "$rec_dds" \
-    --domain "$domain" --log-level warn </dev/null >"$out/logs/health.jsonl" 2>/dev/null &
+    --domain "$domain" --log-level warn "${security_args[@]}" </dev/null >"$out/logs/health.jsonl" 2>/dev/null &
   health_pid=$!
   end=$((SECONDS + health_timeout)) healthy=0 why=""
   while ((SECONDS < end && failed == 0 && interrupted == 0)); do
