@@ -611,6 +611,9 @@ int run(const Options& o) {
   std::printf(
       "  same vendor: either side may start; both vendors complete those handshakes with "
       "their own kind\n");
+  std::printf(
+      "  not yet reliable across vendors: some start orders leave Cyclone DDS refusing the Fast "
+      "DDS participants (\"not allowed\"); docs/security.md, \"Open\"\n");
   if (!bad.empty()) {
     std::fprintf(stderr,
                  "amsys-security: error: in these pairs the Fast DDS side would start the "
