@@ -25,7 +25,8 @@ HOST_KEYS = {"host", "interface", "ssh_port", "ssh_key", "ssh_known_hosts", "rem
 SERVICE_KEYS = {"name", "executable", "dds", "core", "args"} | HOST_KEYS
 RECORDER_KEYS = {"dds", "core", "args"} | HOST_KEYS
 TOP_KEYS = {"name", "description", "domain", "dds", "recorder", "services", "ends_with",
-            "discovery"}
+            "discovery", "security"}
+SECURITY_KEYS = {"keystore"}
 VENDORS = {"fastdds", "cyclonedds"}
 SERVICE_IDS = {"plant": 0, "estimator": 1, "planner": 2, "controller": 3, "supervisor": 4}
 
@@ -228,8 +229,13 @@ def load(path):
     recorder = {"dds": rec_dds, "core": as_core(rec.get("core"), f"{path}: recorder"),
                 "args": as_args(rec.get("args"), f"{path}: recorder")}
     recorder.update(rec_host)
+    sec = d.get("security") or {}
+    if not isinstance(sec, dict):
+        raise DeploymentError(f"{path}: key 'security': must be a mapping (keystore)")
+    check_keys(sec, SECURITY_KEYS, f"{path}: key 'security'")
+    keystore = str(sec.get("keystore", ""))
     return {"name": d["name"], "domain": domain, "services": services, "ends_with": ends_with,
-            "discovery": discovery, "peers": peers, "recorder": recorder}
+            "discovery": discovery, "peers": peers, "recorder": recorder, "keystore": keystore}
 
 
 def ipv4_of(interfaces, value):
@@ -344,7 +350,8 @@ def emit_bash(dep):
            f"dep_services=({' '.join(q(s['name']) for s in dep['services'])})",
            f"rec_dds={q(dep['recorder']['dds'])}", f"rec_core={q(dep['recorder']['core'])}",
            f"rec_args=({' '.join(q(a) for a in dep['recorder']['args'])})",
-           f"dep_discovery={q(dep['discovery'])}", f"dep_peers={q(';'.join(dep['peers']))}"]
+           f"dep_discovery={q(dep['discovery'])}", f"dep_peers={q(';'.join(dep['peers']))}",
+           f"dep_keystore={q(dep['keystore'])}"]
     # For the supervisor: where each service runs (a namespace, an ssh address, or local).
     label = {"local": lambda s: "local", "netns": lambda s: s["ns"],
              "ssh": lambda s: s["ssh"].split("@", 1)[1]}

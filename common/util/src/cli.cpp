@@ -19,6 +19,12 @@ void add_common_options(CLI::App& app, CommonOptions& options, const std::string
                  "static peers 'a;b' (addresses or host names): unicast discovery to these only, "
                  "multicast off (default: $AMSYS_STATIC_PEERS, else multicast on a named "
                  "interface)");
+  app.add_option("--security", options.security,
+                 "DDS Security: the keystore folder made by amsys-security (docs/security.md); "
+                 "default: no security");
+  app.add_option("--security-identity", options.security_identity,
+                 "with --security: the identity to use from the keystore (default: this "
+                 "executable's own, as deploy/security/policy.yaml names it)");
   add_log_option(app, options);
 }
 
