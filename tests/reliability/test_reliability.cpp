@@ -90,7 +90,10 @@ class Flight {
           if (c.stamp_ns > ignore_commands_after_ns) return;  // the test's own
           ++commands;
           last_command_wall_s = now_s();
-          if (c.seq == 0 && commands > 1) restarted_first.push_back(c);
+          // A new controller counts from 0 again; this reader may match it only after its first
+          // few commands, so the restart is where seq goes back, not where it is 0.
+          if (commands > 1 && c.seq < last_command_seq) restarted_first.push_back(c);
+          last_command_seq = c.seq;
           const sim::Vec6 lo = sim::table1_u_min(), hi = sim::table1_u_max();
           for (int j = 0; j < 6; ++j) {
             const double v = c.u[static_cast<std::size_t>(j)];
@@ -173,7 +176,8 @@ class Flight {
   std::array<Change, 5> last_health{};  // the newest sample per service
   std::uint64_t commands = 0, outside_limits = 0;
   double last_command_wall_s = -1;
-  std::vector<msg::ActuatorCommand> restarted_first;  // commands with seq 0 after the first
+  std::vector<msg::ActuatorCommand> restarted_first;  // first command seen of each new controller
+  std::uint64_t last_command_seq = 0;
   std::int64_t ignore_commands_after_ns = std::numeric_limits<std::int64_t>::max();
   std::map<std::uint64_t, std::array<double, 6>> applied;  // truth seq -> u applied
   double max_tilt = 0;

@@ -104,7 +104,8 @@ TEST_P(SecureLockstep, RecordedMetricsEqualAmsysSimWithSecurityOn) {
               sim_metrics["overall"]["ee_position_rms_m"].dump().c_str());
   const nlohmann::json rec_run = rec_metrics["run"]["recorder"];
   EXPECT_EQ(rec_run["steps"], 6000) << rec_run.dump();
-  EXPECT_EQ(rec_run["skipped_steps"], 0) << rec_run.dump();
+  EXPECT_EQ(rec_run["steps_before_first_answer"], 0) << rec_run.dump();
+  EXPECT_EQ(rec_run["steps_without_truth"], 0) << rec_run.dump();
   EXPECT_EQ(rec_run["late_samples"], 0) << rec_run.dump();
   std::string first;
   for (std::size_t i = 0; i < diffs.size() && i < 10; ++i) first += "  " + diffs[i] + "\n";
