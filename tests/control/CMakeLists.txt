@@ -62,6 +62,7 @@ if(TARGET amsys-envelope)
   amsys_add_gtest(test_envelope_tool LABEL control TOOL SOURCES test_envelope_tool.cpp
     LIBS nlohmann_json::nlohmann_json TIMEOUT 300)
   target_compile_definitions(test_envelope_tool PRIVATE AMSYS_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+    AMSYS_BIN_DIR="${CMAKE_BINARY_DIR}/bin"
     AMSYS_ENVELOPE="$<TARGET_FILE:amsys-envelope>")
   add_dependencies(test_envelope_tool amsys-envelope)
 endif()
