@@ -368,6 +368,58 @@ TEST(SimLayout, APeriodWithoutAFreshCommandOrEstimateIsWrittenAndCountedAsSuch) 
   EXPECT_EQ(rec["steps_with_the_part_before"]["command"], 2);
 }
 
+// A sample for a step already written is a repeat when the step had that part (a lockstep
+// re-send), late when the step went without it.
+TEST(SimLayout, ASampleAfterItsStepIsARepeatOrLate) {
+  const fs::path d = fresh_dir("record_repeat");
+  record::SimLayoutOptions o;
+  o.dir = d.string();
+  o.decimation = 1;
+  record::SimLayoutWriter w(o);
+  constexpr std::uint64_t kNoStatus = 20, kN = 100;  // step 20 leaves once command 70 is in
+  for (std::uint64_t k = 0; k < kN; ++k) {
+    const std::int64_t stamp = static_cast<std::int64_t>(k) * 1'000'000;
+    msg::Truth t{};
+    t.seq = k;
+    t.stamp_ns = stamp;
+    w.on(t);
+    w.on(msg::Measurement{k, stamp, {}});
+    msg::StateEstimate e{};
+    e.measurement_seq = k;
+    e.stamp_ns = stamp;
+    w.on(e);
+    msg::ActuatorCommand c{};
+    c.measurement_seq = k;
+    c.stamp_ns = stamp;
+    w.on(c);
+    if (k != kNoStatus) {
+      msg::ControllerStatus st{};
+      st.measurement_seq = k;
+      w.on(st);
+    }
+  }
+  // Step 10 is long written: its measurement, estimate and command come again (a re-send), and
+  // step 20's status comes only now.
+  w.on(msg::Measurement{10, 10'000'000, {}});
+  msg::StateEstimate e{};
+  e.measurement_seq = 10;
+  w.on(e);
+  msg::ActuatorCommand c{};
+  c.measurement_seq = 10;
+  w.on(c);
+  msg::ControllerStatus st{};
+  st.measurement_seq = kNoStatus;
+  w.on(st);
+  w.finish({}, 0.1);
+  const record::SimLayoutCounts n = w.counts();
+  EXPECT_EQ(n.steps, kN);
+  EXPECT_EQ(n.repeats, 3u);
+  EXPECT_EQ(n.late, 1u);
+  EXPECT_EQ(n.carried_status, 1u);
+  EXPECT_EQ(n.to_json()["repeated_samples"], 3);
+  EXPECT_EQ(n.to_json()["late_samples"], 1);
+}
+
 TEST(SimLayout, AmsysReportReadsTheRecordedFolder) {
   const fs::path d = recorded_folder();
   const auto r = test::run(test::bin("amsys-report") + " " + d.string());

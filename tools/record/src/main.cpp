@@ -98,10 +98,10 @@ nlohmann::json run_entry(const RecordFlags& f, const ParticipantConfig& config,
 void log_layout_counts(const record::SimLayoutCounts& c) {
   spdlog::info(
       "sim layout: {} steps written; not written: {} before the loop's first answer, {} whose "
-      "truth was not received; {} late samples; written with the part of the step before, none of "
-      "their own recorded (in realtime mostly none made: a busy service answers the newest "
-      "measurement only): measurement {}, estimate {}, command {}, status {}",
-      c.steps, c.before_first_answer, c.without_truth, c.late, c.carried_measurement,
+      "truth was not received; {} late samples, {} repeated; written with the part of the step "
+      "before, none of their own recorded (in realtime mostly none made: a busy service answers "
+      "the newest measurement only): measurement {}, estimate {}, command {}, status {}",
+      c.steps, c.before_first_answer, c.without_truth, c.late, c.repeats, c.carried_measurement,
       c.carried_estimate, c.carried_command, c.carried_status);
 }
 
@@ -122,6 +122,26 @@ double wait_for_end(double duration_s, record::TopicRecorder& recorder) {
     recorder.flush_files();
   }
   return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+}
+
+// Lockstep: waits until every reader but the held-back one has a writer, then opens that one (not
+// when a signal comes first).
+void wait_for_writers(record::TopicRecorder& recorder) {
+  const auto start = std::chrono::steady_clock::now();
+  auto next_note = start + std::chrono::seconds(5);
+  while (true) {
+    const std::vector<std::string> missing = recorder.topics_without_writer();
+    if (missing.empty()) break;
+    if (std::chrono::steady_clock::now() >= next_note) {
+      std::string names;
+      for (const std::string& n : missing) names += (names.empty() ? "" : ", ") + n;
+      spdlog::info("lockstep: waiting for a writer of {} before joining truth", names);
+      next_note += std::chrono::seconds(5);
+    }
+    if (util::wait_for_shutdown(std::chrono::milliseconds(10))) return;
+  }
+  recorder.open_held_back();
+  spdlog::info("lockstep: every recorded topic has its writer; truth reader open");
 }
 
 int record_topics(RecordFlags& f, const util::CommonOptions& options, const char* argv0) {
@@ -149,11 +169,17 @@ int record_topics(RecordFlags& f, const util::CommonOptions& options, const char
   if (!f.no_sim_layout) layout = make_layout(f, scenario, config.mode);
 
   auto participant = Participant::create(config);
-  record::TopicRecorder recorder(*participant, chosen, f.out_dir, layout.get());
+  // Lockstep: the plant starts once the truth readers it is told of have matched. The recorder's
+  // appears only when every other topic of the layout has its writer, so that no writer's first
+  // samples leave its history before the recorder is known to it.
+  const bool hold_truth = layout && config.mode == LoopMode::lockstep;
+  record::TopicRecorder recorder(*participant, chosen, f.out_dir, layout.get(),
+                                 hold_truth ? std::optional(TopicId::truth) : std::nullopt);
   std::printf("amsys-record: recording %zu topics to %s (%s mode, domain %d)%s\n",
               recorder.file_count(), f.out_dir.c_str(), f.mode.c_str(), config.domain,
               layout ? ", with the amsys-sim layout" : "");
   std::fflush(stdout);
+  if (hold_truth) wait_for_writers(recorder);
   const double wall_s = wait_for_end(f.duration_s, recorder);
 
   recorder.stop_files();

@@ -24,6 +24,13 @@ Qos recorder_qos(const Participant& p, TopicId id) {
   return q;
 }
 
+bool layout_topic(TopicId id) {
+  for (const char* name : kSimLayoutTopics) {
+    if (*find_topic(name) == id) return true;
+  }
+  return false;
+}
+
 }  // namespace
 
 std::vector<TopicId> parse_topics(const std::string& list) {
@@ -54,17 +61,37 @@ std::string topic_file_name(const TopicSpec& topic) {
 }
 
 TopicRecorder::TopicRecorder(Participant& participant, const std::vector<TopicId>& chosen,
-                             const std::string& dir, SimLayoutWriter* layout) {
-  const std::set<TopicId> wanted(chosen.begin(), chosen.end());
-  std::set<TopicId> readers_for = wanted;
+                             const std::string& dir, SimLayoutWriter* layout,
+                             std::optional<TopicId> held_back)
+    : participant_(participant), wanted_(chosen.begin(), chosen.end()), dir_(dir), layout_(layout) {
+  std::set<TopicId> readers_for = wanted_;
   if (layout != nullptr) {
     for (const char* name : kSimLayoutTopics) readers_for.insert(*find_topic(name));
   }
+  if (held_back && readers_for.count(*held_back) != 0) held_back_ = held_back;
   for (TopicId id : readers_for) {
+    if (held_back_ && id == *held_back_) continue;
     msg::visit_kind(topic_spec(id).kind, [&]<class T>() {
-      add_reader<T>(participant, id, wanted.count(id) != 0, dir, layout);
+      add_reader<T>(participant, id, wanted_.count(id) != 0, dir, layout);
     });
   }
+}
+
+std::vector<std::string> TopicRecorder::topics_without_writer() const {
+  std::vector<std::string> out;
+  for (const Match& m : matches_) {
+    if (m.writers() == 0) out.push_back(m.topic);
+  }
+  return out;
+}
+
+void TopicRecorder::open_held_back() {
+  if (!held_back_) return;
+  const TopicId id = *held_back_;
+  held_back_.reset();
+  msg::visit_kind(topic_spec(id).kind, [&]<class T>() {
+    add_reader<T>(participant_, id, wanted_.count(id) != 0, dir_, layout_);
+  });
 }
 
 template <class T>
@@ -93,8 +120,12 @@ void TopicRecorder::add_reader(Participant& participant, TopicId id, bool with_f
   events.on_matched = [name = std::string(spec.name)](int writers) {
     spdlog::info("{}: {} writer(s) matched", name, writers);
   };
-  readers_.push_back(std::shared_ptr<Reader<T>>(participant.reader<T>(
-      id, {.on_data = on_data, .events = events}, recorder_qos(participant, id))));
+  auto reader = std::shared_ptr<Reader<T>>(participant.reader<T>(
+      id, {.on_data = on_data, .events = events}, recorder_qos(participant, id)));
+  if (layout_topic(id)) {
+    matches_.push_back({std::string(spec.name), [r = reader.get()] { return r->matched_count(); }});
+  }
+  readers_.push_back(std::move(reader));
 }
 
 void TopicRecorder::flush_files() {
@@ -112,6 +143,7 @@ void TopicRecorder::stop_files() {
 }
 
 void TopicRecorder::close_readers() {
+  matches_.clear();
   readers_.clear();
 }
 

@@ -65,6 +65,7 @@ nlohmann::json SimLayoutCounts::to_json() const {
           {"steps_before_first_answer", before_first_answer},
           {"steps_without_truth", without_truth},
           {"late_samples", late},
+          {"repeated_samples", repeats},
           {"steps_with_the_part_before",
            {{"measurement", carried_measurement},
             {"estimate", carried_estimate},
@@ -97,14 +98,20 @@ void SimLayoutWriter::note_seq(std::uint64_t seq) {
   if (seq > newest_) newest_ = seq;
 }
 
-SimLayoutWriter::Slot* SimLayoutWriter::slot_for(std::uint64_t seq) {
+SimLayoutWriter::Slot* SimLayoutWriter::slot_for(std::uint64_t seq, bool Slot::*part) {
   if (!next_) next_ = seq;
   // Before the first step has left, a step older than the first one seen may still start the
   // run (topics are not ordered with each other).
   const bool started = counts_.steps + counts_.before_first_answer + counts_.without_truth > 0;
   if (seq < *next_ && !started && newest_ < seq + slots_.size()) next_ = seq;
   if (seq < *next_) {
-    ++counts_.late;
+    // A written step keeps its flags in its slot until the slot is taken by a later step.
+    const Slot& written = slots_[seq % slots_.size()];
+    if (written.seq == seq && written.*part) {
+      ++counts_.repeats;
+    } else {
+      ++counts_.late;
+    }
     return nullptr;
   }
   if (seq >= *next_ + slots_.size()) {
@@ -125,7 +132,7 @@ SimLayoutWriter::Slot* SimLayoutWriter::slot_for(std::uint64_t seq) {
 void SimLayoutWriter::on(const msg::Truth& m) {
   std::lock_guard lock(mutex_);
   if (finished_) return;
-  if (Slot* s = slot_for(m.seq)) {
+  if (Slot* s = slot_for(m.seq, &Slot::has_truth)) {
     s->truth = m;
     s->has_truth = true;
   }
@@ -135,7 +142,7 @@ void SimLayoutWriter::on(const msg::Truth& m) {
 void SimLayoutWriter::on(const msg::Measurement& m) {
   std::lock_guard lock(mutex_);
   if (finished_) return;
-  if (Slot* s = slot_for(m.seq)) {
+  if (Slot* s = slot_for(m.seq, &Slot::has_measurement)) {
     s->measurement = m;
     s->has_measurement = true;
   }
@@ -145,7 +152,7 @@ void SimLayoutWriter::on(const msg::Measurement& m) {
 void SimLayoutWriter::on(const msg::StateEstimate& m) {
   std::lock_guard lock(mutex_);
   if (finished_) return;
-  if (Slot* s = slot_for(m.measurement_seq)) {
+  if (Slot* s = slot_for(m.measurement_seq, &Slot::has_estimate)) {
     s->estimate = m;
     s->has_estimate = true;
   }
@@ -156,7 +163,7 @@ void SimLayoutWriter::on(const msg::ActuatorCommand& m) {
   std::lock_guard lock(mutex_);
   if (finished_) return;
   if (m.measurement_seq > newest_command_) newest_command_ = m.measurement_seq;
-  if (Slot* s = slot_for(m.measurement_seq)) {
+  if (Slot* s = slot_for(m.measurement_seq, &Slot::has_command)) {
     s->command = m;
     s->has_command = true;
   }
@@ -166,7 +173,7 @@ void SimLayoutWriter::on(const msg::ActuatorCommand& m) {
 void SimLayoutWriter::on(const msg::ControllerStatus& m) {
   std::lock_guard lock(mutex_);
   if (finished_) return;
-  if (Slot* s = slot_for(m.measurement_seq)) {
+  if (Slot* s = slot_for(m.measurement_seq, &Slot::has_status)) {
     s->status = m;
     s->has_status = true;
   }

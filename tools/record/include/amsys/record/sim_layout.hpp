@@ -72,7 +72,11 @@ struct SimLayoutCounts {
   // the controller have answered once: nothing to write them with) ...
   std::uint64_t before_first_answer = 0;
   std::uint64_t without_truth = 0;  // ... and steps whose truth never reached the recorder
-  std::uint64_t late = 0;           // samples for steps already written
+  // Samples for steps already written: one of a part the step was written without (late), or
+  // again of a part it had (a repeat: lockstep re-sends a measurement, and so its estimate and
+  // command, when the answer seems lost; the copy is the same sample).
+  std::uint64_t late = 0;
+  std::uint64_t repeats = 0;
   // Written with the part of the step before, none of their own having been recorded.
   std::uint64_t carried_measurement = 0;
   std::uint64_t carried_estimate = 0;
@@ -117,7 +121,8 @@ class SimLayoutWriter {
     msg::ActuatorCommand command;
     msg::ControllerStatus status;
   };
-  Slot* slot_for(std::uint64_t seq);  // nullptr: too late
+  // nullptr: the step has been written (the sample is counted late or a repeat of `part`).
+  Slot* slot_for(std::uint64_t seq, bool Slot::*part);
   bool ready(std::uint64_t seq) const;
   void drain(bool all);
   // Writes step *next_ (or counts why not) and moves on to the next.
