@@ -188,14 +188,19 @@ Vec6 PlantCore::actuate(const Vec6& u, double dt) {
   return actuator_state_;
 }
 
-Vec8 PlantCore::external_force(const Vec8& q, double t_s) const {
-  Vec3 f = Vec3::Zero();
-  Vec3 m = Vec3::Zero();
+void PlantCore::wrench_sum(double t_s, Vec3& force_world, Vec3& torque_body) const {
+  force_world.setZero();
+  torque_body.setZero();
   for (const ExternalWrench& w : options_.wrenches) {
     const double s = w.shape(t_s);
-    f += s * w.force_world;
-    m += s * w.torque_body;
+    force_world += s * w.force_world;
+    torque_body += s * w.torque_body;
   }
+}
+
+Vec8 PlantCore::external_force(const Vec8& q, double t_s) const {
+  Vec3 f, m;
+  wrench_sum(t_s, f, m);
   return wrench_generalized_force(q, f, m);
 }
 
@@ -230,13 +235,7 @@ const PlantSample& PlantCore::step(const Vec6& u_command, double dt) {
     // The wrench's size is held over one integration step too; its torque's map is not.
     Vec3 f_ext = Vec3::Zero();
     Vec3 m_ext = Vec3::Zero();
-    if (external) {
-      for (const ExternalWrench& w : options_.wrenches) {
-        const double s = w.shape(util::plant_seconds(sub_ns));
-        f_ext += s * w.force_world;
-        m_ext += s * w.torque_body;
-      }
-    }
+    if (external) wrench_sum(util::plant_seconds(sub_ns), f_ext, m_ext);
     auto generalized = [&](const Vec8& q) -> Vec8 {
       if (!external) return input_matrix(params_, q, gains) * u;
       return input_matrix(params_, q, gains) * u + wrench_generalized_force(q, f_ext, m_ext);

@@ -129,6 +129,8 @@ class PlantCore {
   void measure();
   Vec6 actuate(const Vec6& u_clipped, double dt);
   Vec8 external_force(const Vec8& q, double t_s) const;
+  // The external wrenches' sum at plant time t_s: world force, body torque.
+  void wrench_sum(double t_s, Vec3& force_world, Vec3& torque_body) const;
 
   // Delay lines (sized once, no allocation in step()).
   std::vector<Vec6> command_line_;
