@@ -55,6 +55,8 @@ int main(int argc, char** argv) {
           if (plan.empty()) {
             spdlog::error("goal {} refused: {} (refused so far: {})", g.goal_id, why,
                           node.refused_goals());
+            // The plan in use again, with the count: the supervisor's Health says it at once.
+            for (const msg::TrajectorySegment& s : node.plan_again()) writer->write(s);
             return;
           }
           const planning::TrajectorySegment& last = node.planner().trajectory().segments().back();

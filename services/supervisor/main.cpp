@@ -81,9 +81,9 @@ Readers subscribe(transport::Participant& p, SupervisorNode& node, std::mutex& m
       {.events = watch(ServiceId::controller), .on_data_info = take(&SupervisorNode::on_command)}));
   r.emplace_back(p.reader<msg::TrajectorySegment>(TopicId::trajectory,
                                                   {.on_data =
-                                                       [&](const msg::TrajectorySegment&) {
+                                                       [&](const msg::TrajectorySegment& s) {
                                                          std::lock_guard lock(m);
-                                                         node.on_segment(wall_s());
+                                                         node.on_segment(s, wall_s());
                                                        },
                                                    .events = watch(ServiceId::planner)}));
   r.emplace_back(p.reader<msg::PlantFaultState>(

@@ -107,6 +107,7 @@ class Flight {
                                       std::lock_guard lock(m);
                                       if (h.service_id >= 5) return;
                                       last_health[h.service_id] = {now_s(), h.stamp_ns, h.state};
+                                      refused[h.service_id] = h.refused_samples;
                                       auto& v = health[h.service_id];
                                       if (v.empty() || v.back().state != h.state) {
                                         v.push_back({now_s(), h.stamp_ns, h.state});
@@ -173,7 +174,8 @@ class Flight {
   msg::PlantFaultState plant_state{};
   std::vector<Change> failsafe;
   std::array<std::vector<Change>, 5> health;
-  std::array<Change, 5> last_health{};  // the newest sample per service
+  std::array<Change, 5> last_health{};     // the newest sample per service
+  std::array<std::uint32_t, 5> refused{};  // Health.refused_samples, the newest per service
   std::uint64_t commands = 0, outside_limits = 0;
   double last_command_wall_s = -1;
   std::vector<msg::ActuatorCommand> restarted_first;  // first command seen of each new controller
@@ -588,13 +590,17 @@ TEST(Reliability, BadContentOnEveryInputTopicIsRefusedAndTheLoopFliesOn) {
   const Flight::Recovery r = f.recovery(2.0, kMoveStart);
   const std::vector<int> seen = f.failsafe_after(2.0);
   msg::PlantFaultState state{};
+  std::array<std::uint32_t, 5> refused{};
   {
     std::lock_guard lock(f.m);
     state = f.plant_state;
+    refused = f.refused;
   }
   finish(system);
-  std::printf("bad content: plant refused %u commands; peak end-effector error %.1f mm\n",
-              state.refused_commands, 1e3 * r.peak_m);
+  std::printf(
+      "bad content: plant refused %u commands; peak end-effector error %.1f mm; Health's refused "
+      "samples: plant %u, estimator %u, planner %u, controller %u\n",
+      state.refused_commands, 1e3 * r.peak_m, refused[0], refused[1], refused[2], refused[3]);
   EXPECT_TRUE(system.log_has("estimator", "refused measurement")) << system.log_tails();
   EXPECT_TRUE(system.log_has("controller", "refused state estimate"));
   EXPECT_TRUE(system.log_has("controller", "refused plan 1000"));
@@ -604,6 +610,14 @@ TEST(Reliability, BadContentOnEveryInputTopicIsRefusedAndTheLoopFliesOn) {
   EXPECT_TRUE(system.log_has("plant", "refused payload event 4343"));
   EXPECT_TRUE(system.log_has("plant", "refused command"));
   EXPECT_GT(state.refused_commands, 0u);
+  // Counted in Health, per service: the plant its commands and the fault and payload command,
+  // the estimator its measurements, the planner goal 77, the controller its estimates and plans
+  // 1000 and 1001.
+  EXPECT_GE(refused[0], 3u) << system.log_tails();
+  EXPECT_GE(refused[1], 1u);
+  EXPECT_EQ(refused[2], 1u);
+  EXPECT_GE(refused[3], 3u);
+  EXPECT_TRUE(system.log_has("supervisor", "planner: refused 1 input sample(s)"));
   for (int s : seen) EXPECT_LT(s, 2) << "safe descent: " << states(seen);
   EXPECT_LT(r.peak_m, kCentimetre);
   std::uint64_t applied_bad = 0;

@@ -233,4 +233,91 @@ TEST(MessageNodes, LockstepProtocolOfEstimatorAndController) {
   nan_est.qd[0] = std::nan("");
   EXPECT_EQ(ctrl.on_estimate(nan_est).command, nullptr);
   EXPECT_EQ(ctrl.refused_estimates(), 1u);
+  // What each refused is told on its next output, for the supervisor's Health.
+  const msg::ActuatorCommand c1 = *ctrl.on_estimate(*e1).command;
+  ASSERT_EQ(est.on_measurement(msg::Measurement{2, 2'000'000, m.q}), nullptr) << "held for c1";
+  const msg::StateEstimate* e2 = est.on_command(c1);
+  ASSERT_NE(e2, nullptr);
+  EXPECT_EQ(e2->refused_inputs, 2u) << "one measurement and one command";
+  EXPECT_EQ(ctrl.on_estimate(*e2).command->refused_inputs, 1u);
+}
+
+// A refused goal: the plan in use goes out again, same id and segments, with the count.
+TEST(PlannerService, ARefusedGoalSendsThePlanInUseAgainWithTheCount) {
+  runtime::PlannerService planner(model::default_vehicle_params(), runtime::default_initial_zeta());
+  EXPECT_TRUE(planner.plan_again().empty()) << "no plan yet";
+  const std::vector<msg::TrajectorySegment> first = planner.plan();
+  ASSERT_EQ(first.size(), 1u);
+  EXPECT_EQ(first[0].refused_goals, 0u);
+  msg::TaskGoal g{};
+  g.start_ns = 1'000'000'000;
+  g.position = {std::nan(""), 0, 1};
+  g.rotation = {1, 0, 0, 0, 1, 0, 0, 0, 1};
+  std::string why;
+  ASSERT_TRUE(planner.on_goal(g, why).empty());
+  const std::vector<msg::TrajectorySegment> again = planner.plan_again();
+  ASSERT_EQ(again.size(), 1u);
+  EXPECT_EQ(again[0].plan_id, first[0].plan_id);
+  EXPECT_EQ(again[0].p0, first[0].p0);
+  EXPECT_EQ(again[0].refused_goals, 1u);
+  runtime::PlanAssembler controller_plan;
+  EXPECT_TRUE(controller_plan.add(first[0]));
+  EXPECT_FALSE(controller_plan.add(again[0])) << "a controller that has the plan takes nothing";
+  EXPECT_EQ(controller_plan.plans_dropped(), 0u);
+}
+
+// A foreign measurement numbered far ahead (or a restarted plant counting from 0): the real,
+// lower-numbered stream is old at first, then followed after StreamBack::kRun samples in a row; a
+// re-sent one (the same number again) never makes a run.
+TEST(MessageNodes, AStreamThatGoesBackIsFollowedAfterAShortRun) {
+  runtime::StreamBack back;
+  for (int i = 0; i < 10; ++i) EXPECT_FALSE(back.old(7)) << "the same seq again is a re-send";
+  for (std::uint64_t k = 1; k < runtime::StreamBack::kRun; ++k) EXPECT_FALSE(back.old(k));
+  EXPECT_TRUE(back.old(runtime::StreamBack::kRun));
+  EXPECT_EQ(back.times(), 1u);
+
+  const model::VehicleParams v = model::default_vehicle_params();
+  auto design = std::make_shared<const control::ControllerDesign>(test::tuned_profile(), v);
+  runtime::EstimatorService est(design, false);
+  runtime::ControllerService ctrl(design, 1);
+  runtime::PlannerService planner(v, runtime::default_initial_zeta());
+  for (const auto& s : planner.plan()) ctrl.on_segment(s);
+  const msg::F64x8 q{0, 0, 1, 0, 0, 0, 0, 0};
+  auto measurement = [&](std::uint64_t k) {
+    return msg::Measurement{k, static_cast<std::int64_t>(k) * 1'000'000, q};
+  };
+  for (std::uint64_t k = 0; k < 10; ++k) {
+    const msg::StateEstimate* e = est.on_measurement(measurement(k));
+    ASSERT_NE(e, nullptr);
+    ASSERT_NE(ctrl.on_estimate(*e).command, nullptr);
+  }
+  // A foreign sample numbered 1000: taken, as any newer one is.
+  const msg::StateEstimate* forged = est.on_measurement(measurement(1000));
+  ASSERT_NE(forged, nullptr);
+  ASSERT_NE(ctrl.on_estimate(*forged).command, nullptr);
+  // The real stream goes on at 10, 11, ...: old for kRun - 1 samples, then followed.
+  std::uint64_t k = 10;
+  for (; k < 10 + runtime::StreamBack::kRun - 1; ++k) {
+    EXPECT_EQ(est.on_measurement(measurement(k)), nullptr) << k;
+  }
+  for (; k < 30; ++k) {
+    const msg::StateEstimate* e = est.on_measurement(measurement(k));
+    ASSERT_NE(e, nullptr) << "the real stream is followed from seq " << k;
+    EXPECT_EQ(e->measurement_seq, k);
+  }
+  EXPECT_EQ(est.streams_followed(), 1u);
+  // The controller, fed estimates of the real stream after the forged one: the same.
+  std::uint64_t answered = 0;
+  for (std::uint64_t j = 10; j < 30; ++j) {
+    msg::StateEstimate e = *forged;
+    e.measurement_seq = j;
+    e.stamp_ns = static_cast<std::int64_t>(j) * 1'000'000;
+    const runtime::ControllerService::Answer a = ctrl.on_estimate(e);
+    if (a.command != nullptr) {
+      EXPECT_EQ(a.command->measurement_seq, j);
+      ++answered;
+    }
+  }
+  EXPECT_EQ(answered, 20u - (runtime::StreamBack::kRun - 1));
+  EXPECT_EQ(ctrl.streams_followed(), 1u);
 }

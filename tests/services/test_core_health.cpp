@@ -219,7 +219,7 @@ TEST(SupervisorSilence, NamesASilentHostAndTheServiceWaitingForItThenThePlantsFa
       node.on_command(msg::ActuatorCommand{}, t, t);
     }
   };
-  node.on_segment(t);
+  node.on_segment(msg::TrajectorySegment{}, t);
   loop(2.0);
   EXPECT_TRUE(node.tick(t).warnings.empty());
   // The link goes: nothing arrives for 0.5 s; the plant holds, then descends meanwhile.
@@ -256,6 +256,64 @@ TEST(SupervisorSilence, NamesASilentHostAndTheServiceWaitingForItThenThePlantsFa
 
 // Without the hosts the supervisor cannot tell a cut link from dead services: it says who is
 // silent, and which one waits for its input.
+// What each service says it refused reaches its Health sample, and the log once per increase; a
+// lower count is taken for a foreign or reordered sample, except the first after a loss of
+// liveliness: a restarted service counting from 0 again, added to what it refused before.
+TEST(SupervisorRefusals, EachServicesCountIsInItsHealthAndSaidOncePerIncrease) {
+  SupervisorNode node(model::default_vehicle_params(), options(), 0);
+  const double t = 1.0;
+  msg::StateEstimate e{};
+  e.refused_inputs = 2;
+  node.on_estimate(e, t, t);
+  msg::ActuatorCommand c{};
+  c.refused_inputs = 3;
+  node.on_command(c, t, t);
+  msg::PlantFaultState s{};
+  s.refused_commands = 1;
+  s.stale_commands = 4;
+  s.refused_events = 2;
+  node.on_plant_state(s);
+  msg::TrajectorySegment seg{};
+  seg.refused_goals = 1;
+  node.on_segment(seg, t);
+  const SupervisorNode::Report& r = node.tick(t);
+  auto refused = [&](msg::ServiceId id) {
+    return r.health[static_cast<std::size_t>(id)].refused_samples;
+  };
+  EXPECT_EQ(refused(msg::ServiceId::plant), 7u);
+  EXPECT_EQ(refused(msg::ServiceId::estimator), 2u);
+  EXPECT_EQ(refused(msg::ServiceId::planner), 1u);
+  EXPECT_EQ(refused(msg::ServiceId::controller), 3u);
+  EXPECT_EQ(refused(msg::ServiceId::supervisor), 0u);
+  int told = 0;
+  for (const std::string& w : r.warnings) told += contains(w, "input sample(s)") ? 1 : 0;
+  EXPECT_EQ(told, 4);
+  bool estimator_told = false;
+  for (const std::string& w : r.warnings) {
+    estimator_told |= w == "estimator: refused 2 input sample(s) since the last report (2 in all)";
+  }
+  EXPECT_TRUE(estimator_told);
+  // Nothing new: nothing said, the counts stay.
+  const SupervisorNode::Report& r2 = node.tick(t + 0.1);
+  for (const std::string& w : r2.warnings) EXPECT_FALSE(contains(w, "input sample(s)")) << w;
+  EXPECT_EQ(r2.health[1].refused_samples, 2u);
+  // A lower count (a foreign writer's, say) hides nothing.
+  e.refused_inputs = 0;
+  node.on_estimate(e, t + 0.12, t + 0.12);
+  EXPECT_EQ(node.tick(t + 0.13).health[1].refused_samples, 2u);
+  // The estimator restarted and refused one sample since.
+  node.on_liveliness(msg::ServiceId::estimator, 0, t + 0.14);
+  e.refused_inputs = 1;
+  node.on_estimate(e, t + 0.15, t + 0.15);
+  const SupervisorNode::Report& r3 = node.tick(t + 0.2);
+  EXPECT_EQ(r3.health[1].refused_samples, 3u);
+  bool said = false;
+  for (const std::string& w : r3.warnings) {
+    said |= w == "estimator: refused 1 input sample(s) since the last report (3 in all)";
+  }
+  EXPECT_TRUE(said);
+}
+
 TEST(SupervisorSilence, WithoutHostsNamesTheSilentServices) {
   SupervisorNode node(model::default_vehicle_params(), options(), 0);
   double t = 1.0;

@@ -22,8 +22,16 @@ ControllerService::Answer ControllerService::on_estimate(const msg::StateEstimat
     return {};
   }
   if (answered_any_ && e.measurement_seq <= cmd_.measurement_seq) {
-    // A re-sent estimate (lockstep): the plant did not get the answer; send it again.
-    return {e.measurement_seq == cmd_.measurement_seq ? &cmd_ : nullptr, nullptr};
+    if (!back_.old(e.measurement_seq)) {
+      // A re-sent estimate (lockstep): the plant did not get the answer; send it again.
+      return {e.measurement_seq == cmd_.measurement_seq ? &cmd_ : nullptr, nullptr};
+    }
+    spdlog::warn(
+        "estimates went back from measurement {} to {} (a restarted plant or estimator, or a "
+        "foreign sample numbered ahead): following them (times so far: {})",
+        cmd_.measurement_seq, e.measurement_seq, back_.times());
+  } else {
+    back_.taken();
   }
   const std::int64_t t0 = util::monotonic_ns();
   const double t = util::plant_seconds(e.stamp_ns);
@@ -36,6 +44,7 @@ ControllerService::Answer ControllerService::on_estimate(const msg::StateEstimat
   const control::ControllerOutput& out = controller_.step(in, est);
   cmd_ = command_message(steps_, e, out);
   cmd_.estimate_receive_ns = receive_ns;
+  cmd_.refused_inputs = static_cast<std::uint32_t>(bad_estimates_.count() + plan_.plans_dropped());
   answered_any_ = true;
   Answer a{&cmd_, nullptr};
   if (steps_ % status_every_ == 0) {

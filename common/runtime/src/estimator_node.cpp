@@ -45,6 +45,8 @@ const msg::StateEstimate* EstimatorService::process(const msg::Measurement& m,
   const estimation::StateEstimate& est = node_.on_measurement(m.seq, to_vector<8>(m.q));
   out_ = estimate_message(published_++, m, est);
   out_.measurement_receive_ns = receive_ns;
+  out_.refused_inputs =
+      static_cast<std::uint32_t>(bad_measurements_.count() + bad_commands_.count());
   return &out_;
 }
 
@@ -55,10 +57,18 @@ const msg::StateEstimate* EstimatorService::on_measurement(const msg::Measuremen
     return nullptr;
   }
   if (node_.started() && m.seq <= node_.last_seq()) {
+    if (back_.old(m.seq)) {
+      spdlog::warn(
+          "measurements went back from seq {} to {} (a restarted plant, or a foreign sample "
+          "numbered ahead): following them (times so far: {})",
+          node_.last_seq(), m.seq, back_.times());
+      return process(m, receive_ns);
+    }
     // A re-sent measurement (lockstep): answer again with the estimate already made.
     ++duplicates_;
     return m.seq == node_.last_seq() ? &out_ : nullptr;
   }
+  back_.taken();
   if (lockstep_ && !node_.ready_for(m.seq)) {
     pending_ = m;
     pending_receive_ns_ = receive_ns;

@@ -43,7 +43,16 @@ PlannerService::PlannerService(const model::VehicleParams& vehicle,
     : planner_(arm_geometry(vehicle), 0.0, initial_zeta) {}
 
 std::vector<msg::TrajectorySegment> PlannerService::plan() {
-  return plan_messages(planner_.trajectory(), ++plan_id_, seq_, plant_ns_);
+  ++plan_id_;
+  return plan_again();
+}
+
+std::vector<msg::TrajectorySegment> PlannerService::plan_again() {
+  if (plan_id_ == 0) return {};
+  std::vector<msg::TrajectorySegment> out =
+      plan_messages(planner_.trajectory(), plan_id_, seq_, plant_ns_);
+  for (msg::TrajectorySegment& s : out) s.refused_goals = static_cast<std::uint32_t>(refused_);
+  return out;
 }
 
 namespace {

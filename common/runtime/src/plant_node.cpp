@@ -396,6 +396,7 @@ msg::PlantFaultState PlantNode::fault_state(std::uint64_t seq) const {
   s.missed_deadlines = static_cast<std::uint32_t>(missed_);
   s.clip_count = static_cast<std::uint32_t>(clip_count());
   s.stale_commands = static_cast<std::uint32_t>(stale_ + duplicates_);
+  s.refused_events = static_cast<std::uint32_t>(refused_events_);
   return s;
 }
 

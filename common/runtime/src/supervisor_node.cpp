@@ -48,6 +48,7 @@ void SupervisorNode::on_measurement(const msg::Measurement& m, double now_s, dou
 
 void SupervisorNode::on_estimate(const msg::StateEstimate& e, double now_s, double source_s) {
   health_.on_sample(msg::ServiceId::estimator, now_s, source_s);
+  note_refused(msg::ServiceId::estimator, e.refused_inputs);
   if (!all_finite(e.q)) return;
   q_hat_ = to_vector<8>(e.q);
   have_estimate_ = true;
@@ -55,14 +56,16 @@ void SupervisorNode::on_estimate(const msg::StateEstimate& e, double now_s, doub
 
 void SupervisorNode::on_command(const msg::ActuatorCommand& c, double now_s, double source_s) {
   health_.on_sample(msg::ServiceId::controller, now_s, source_s);
+  note_refused(msg::ServiceId::controller, c.refused_inputs);
   // What the plant refuses does not act on the vehicle: not a diagnosis input.
   if (!command_valid(vehicle_, to_vector<6>(c.u))) return;
   u_ = to_vector<6>(c.u);
   have_command_ = true;
 }
 
-void SupervisorNode::on_segment(double now_s) {
+void SupervisorNode::on_segment(const msg::TrajectorySegment& s, double now_s) {
   health_.on_sample(msg::ServiceId::planner, now_s);
+  note_refused(msg::ServiceId::planner, s.refused_goals);
 }
 
 void SupervisorNode::on_plant_state(const msg::PlantFaultState& s) {
@@ -71,6 +74,7 @@ void SupervisorNode::on_plant_state(const msg::PlantFaultState& s) {
   failsafe_ = s.failsafe;
   failsafe_stamp_ns_ = s.stamp_ns;
   plant_missed_ = s.missed_deadlines;
+  note_refused(msg::ServiceId::plant, s.refused_commands + s.stale_commands + s.refused_events);
   if (plant_silent_since_ >= 0) plant_back_pending_ = true;
 }
 
@@ -198,6 +202,16 @@ void SupervisorNode::on_status(const msg::ControllerStatus& s) {
                     payload_kg_);
 }
 
+void SupervisorNode::note_refused(msg::ServiceId s, std::uint32_t count) {
+  Refusals& r = refused_[static_cast<std::size_t>(s)];
+  if (r.after_loss && count < r.run) {
+    r.earlier += r.run;  // a restarted service counts from 0 again
+    r.run = count;
+  }
+  r.after_loss = false;
+  r.run = std::max<std::uint64_t>(r.run, count);
+}
+
 void SupervisorNode::on_deadline_missed(msg::ServiceId s, double now_s) {
   if (scenario_over()) return;  // the streams stop by design at the scenario's end
   health_.on_deadline_missed(s, now_s);
@@ -205,6 +219,7 @@ void SupervisorNode::on_deadline_missed(msg::ServiceId s, double now_s) {
 
 void SupervisorNode::on_liveliness(msg::ServiceId s, int alive_writers, double now_s) {
   health_.on_liveliness(s, alive_writers, now_s);
+  if (alive_writers == 0) refused_[static_cast<std::size_t>(s)].after_loss = true;
 }
 
 const SupervisorNode::Report& SupervisorNode::tick(double now_s) {
@@ -223,6 +238,14 @@ const SupervisorNode::Report& SupervisorNode::tick(double now_s) {
     out.state = static_cast<std::uint8_t>(h.level);
     out.missed_deadlines = h.missed_deadlines;
     out.liveliness_lost = h.liveliness_lost;
+    Refusals& refused = refused_[static_cast<std::size_t>(i)];
+    out.refused_samples = static_cast<std::uint32_t>(refused.total());
+    if (refused.total() > refused.told) {
+      r.warnings.push_back(
+          fmt::format("{}: refused {} input sample(s) since the last report ({} in all)",
+                      service_name(s), refused.total() - refused.told, refused.total()));
+      refused.told = refused.total();
+    }
     const bool ok = h.level == msg::HealthState::ok;
     std::strncpy(out.last_error.data(), ok ? "" : h.last_error.c_str(), out.last_error.size() - 1);
     if (h.level != last_level_[static_cast<std::size_t>(i)]) {

@@ -11,6 +11,7 @@
 #include "amsys/control/controller.hpp"
 #include "amsys/runtime/convert.hpp"
 #include "amsys/runtime/refusals.hpp"
+#include "amsys/runtime/stream_back.hpp"
 #include "amsys/transport/messages.hpp"
 
 namespace amsys::runtime {
@@ -43,6 +44,8 @@ class ControllerService {
   std::uint64_t steps() const { return steps_; }
   std::uint64_t skipped_before_plan() const { return skipped_; }
   std::uint64_t refused_estimates() const { return bad_estimates_.count(); }
+  // Times the estimates' measurements went back and the new stream was followed.
+  std::uint64_t streams_followed() const { return back_.times(); }
 
  private:
   control::Controller controller_;
@@ -54,6 +57,7 @@ class ControllerService {
   msg::ControllerStatus status_{};
   bool answered_any_ = false;
   std::uint64_t steps_ = 0, skipped_ = 0;
+  StreamBack back_;
   RefusalCounter bad_estimates_{"state estimate"};
 };
 

@@ -11,6 +11,7 @@
 #include "amsys/control/controller.hpp"
 #include "amsys/estimation/estimator.hpp"
 #include "amsys/runtime/refusals.hpp"
+#include "amsys/runtime/stream_back.hpp"
 #include "amsys/transport/messages.hpp"
 
 namespace amsys::runtime {
@@ -63,6 +64,8 @@ class EstimatorService {
 
   std::uint64_t published() const { return published_; }
   std::uint64_t duplicates() const { return duplicates_; }
+  // Times the measurements went back and the new stream was followed (runtime::StreamBack).
+  std::uint64_t streams_followed() const { return back_.times(); }
   std::uint64_t refused_measurements() const { return bad_measurements_.count(); }
   std::uint64_t refused_commands() const { return bad_commands_.count(); }
 
@@ -76,6 +79,7 @@ class EstimatorService {
   std::int64_t pending_receive_ns_ = 0;
   msg::StateEstimate out_{};
   std::uint64_t published_ = 0, duplicates_ = 0;
+  StreamBack back_;
   RefusalCounter bad_measurements_{"measurement"}, bad_commands_{"actuator command"};
 };
 

@@ -30,6 +30,10 @@ class PlannerService {
 
   // The current trajectory as a new plan (the first: the hold at the start).
   std::vector<msg::TrajectorySegment> plan();
+  // The plan in use once more, same plan id (a controller that has it takes nothing from it),
+  // carrying the refusal count of now: how a refused goal reaches the supervisor's Health at
+  // once. Empty before the first plan.
+  std::vector<msg::TrajectorySegment> plan_again();
   // A goal: the new plan, or nothing when the goal is refused (counted; `why` says why).
   std::vector<msg::TrajectorySegment> on_goal(const msg::TaskGoal& g, std::string& why);
   // Whether this goal (same id, start, duration and pose) has been planned already: a goal

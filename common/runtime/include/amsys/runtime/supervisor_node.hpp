@@ -27,7 +27,7 @@ class SupervisorNode {
   void on_measurement(const msg::Measurement& m, double now_s, double source_s);
   void on_estimate(const msg::StateEstimate& e, double now_s, double source_s);
   void on_command(const msg::ActuatorCommand& c, double now_s, double source_s);
-  void on_segment(double now_s);
+  void on_segment(const msg::TrajectorySegment& s, double now_s);
   void on_plant_state(const msg::PlantFaultState& s);
   void on_status(const msg::ControllerStatus& s);
   void on_deadline_missed(msg::ServiceId s, double now_s);
@@ -87,6 +87,16 @@ class SupervisorNode {
   std::int64_t failsafe_stamp_ns_ = 0;  // the stamp of the last fault state
   std::uint32_t plant_missed_ = 0;
   std::uint32_t plant_missed_before_ = 0;  // at the start of the plant's last silence
+  // Input samples each service says it refused (by ServiceId): the highest count of its present
+  // run (a lower one is a reordered or foreign sample, or after a loss of liveliness a restarted
+  // service), the counts of its earlier runs, and the total last told in words.
+  struct Refusals {
+    std::uint64_t run = 0, earlier = 0, told = 0;
+    bool after_loss = false;  // liveliness was lost: the next count may be a new run's
+    std::uint64_t total() const { return earlier + run; }
+  };
+  std::array<Refusals, kServiceCount> refused_{};
+  void note_refused(msg::ServiceId s, std::uint32_t count);
 };
 
 }  // namespace amsys::runtime

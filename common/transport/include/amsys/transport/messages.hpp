@@ -37,7 +37,8 @@ using Text64 = std::array<char, 64>;
   F(F64x8, q_measured, "m|rad")                 \
   F(std::int64_t, measurement_send_ns, "ns")    \
   F(std::int64_t, measurement_receive_ns, "ns") \
-  F(std::int64_t, send_ns, "ns")
+  F(std::int64_t, send_ns, "ns")                \
+  F(std::uint32_t, refused_inputs, "-")
 
 #define AMSYS_ACTUATOR_COMMAND_FIELDS(F)        \
   F(std::uint64_t, seq, "-")                    \
@@ -49,7 +50,8 @@ using Text64 = std::array<char, 64>;
   F(std::int64_t, measurement_receive_ns, "ns") \
   F(std::int64_t, estimate_send_ns, "ns")       \
   F(std::int64_t, estimate_receive_ns, "ns")    \
-  F(std::int64_t, send_ns, "ns")
+  F(std::int64_t, send_ns, "ns")                \
+  F(std::uint32_t, refused_inputs, "-")
 
 #define AMSYS_CONTROLLER_STATUS_FIELDS(F)   \
   F(std::uint64_t, seq, "-")                \
@@ -78,7 +80,8 @@ using Text64 = std::array<char, 64>;
   F(F64x6, a0, "m/s^2|rad/s^2")            \
   F(F64x6, pf, "m|rad")                    \
   F(F64x6, vf, "m/s|rad/s")                \
-  F(F64x6, af, "m/s^2|rad/s^2")
+  F(F64x6, af, "m/s^2|rad/s^2")            \
+  F(std::uint32_t, refused_goals, "-")
 
 #define AMSYS_TASK_GOAL_FIELDS(F)    \
   F(std::uint64_t, seq, "-")         \
@@ -122,7 +125,8 @@ using Text64 = std::array<char, 64>;
   F(std::uint32_t, refused_commands, "-") \
   F(std::uint32_t, missed_deadlines, "-") \
   F(std::uint32_t, clip_count, "-")       \
-  F(std::uint32_t, stale_commands, "-")
+  F(std::uint32_t, stale_commands, "-")   \
+  F(std::uint32_t, refused_events, "-")
 
 #define AMSYS_HEALTH_FIELDS(F)            \
   F(std::uint8_t, service_id, "-")        \
@@ -131,7 +135,8 @@ using Text64 = std::array<char, 64>;
   F(std::uint8_t, state, "-")             \
   F(std::uint32_t, missed_deadlines, "-") \
   F(std::uint32_t, liveliness_lost, "-")  \
-  F(Text64, last_error, "-")
+  F(Text64, last_error, "-")              \
+  F(std::uint32_t, refused_samples, "-")
 
 #define AMSYS_FAULT_DIAGNOSIS_FIELDS(F) \
   F(std::uint64_t, seq, "-")            \
