@@ -8,18 +8,23 @@
 #           (NAME-veh in the vehicle, NAME-gnd in the ground namespace) with the link-local
 #           addresses 169.254.141.1/24 (vehicle) and 169.254.141.2/24 (ground), loopback up in
 #           each, and a 224.0.0.0/4 route on each veth for the vendors' multicast discovery.
+#           The vehicle's address has no route of its own (noprefixroute): the bench adds the
+#           link's route itself, so that after a cut it comes back only when the link can carry.
 #           Idempotent: a complete bench is left alone, a partial one (a crashed run) remade.
 # down      removes everything `up` made (namespaces, veths, and with them the nftables tables
 #           of the faults); idempotent, also after a crash.
 # status    prints the bench's namespaces, addresses and active faults; exit 1 when not up.
 # cut MS    takes the link down (ip link set down on the vehicle's veth) for MS milliseconds,
-#           then up again (and restores the multicast routes the kernel dropped with it).
+#           then up again, and once the ground's end is up too gives the vehicle back the routes
+#           the kernel dropped with the link (the link's own and the multicast route). Prints the
+#           wall-clock times the link went down and carried traffic again.
 # loss P    drops P percent (0-100, whole) of the packets crossing the link, chosen at random
 #           (nftables numgen random), in the direction up (vehicle to ground), down (ground to
 #           vehicle) or both (default). Stays until `restore`.
 # multicast drop   drops every multicast packet crossing the link (a network without multicast;
 #           a host's own multicast still reaches itself). Stays until `restore`.
-# restore   removes every fault (the nftables table inet amsys_bench in both namespaces).
+# restore   removes every fault (the nftables table inet amsys_bench in both namespaces), and
+#           ends a cut left half done (link up, routes back).
 #
 # Faults are rules in an nftables table inet amsys_bench inside each namespace, on the input
 # hook of the receiving side: a dropped packet is lost on the wire, not refused to its sender.
@@ -29,7 +34,7 @@ set -euo pipefail
 
 prog=bench.sh
 usage() {
-  sed -n '2,28p' "${BASH_SOURCE[0]}" | sed 's/^# \{0,1\}//'
+  sed -n '2,33p' "${BASH_SOURCE[0]}" | sed 's/^# \{0,1\}//'
   cat <<EOF
 
 Options:
@@ -79,7 +84,7 @@ command -v ip >/dev/null || fail "ip (iproute2) not found"
 
 ns_v="$name-vehicle" ns_g="$name-ground"
 veth_v="$name-veh" veth_g="$name-gnd"
-addr_v=169.254.141.1 addr_g=169.254.141.2 prefix=24
+net=169.254.141.0 addr_v=169.254.141.1 addr_g=169.254.141.2 prefix=24
 table=amsys_bench
 
 ns_exists() { [[ -e /run/netns/$1 ]]; }
@@ -90,9 +95,74 @@ is_up() {
     ip -n "$ns_g" -4 -o addr show dev "$veth_g" 2>/dev/null | grep -q " $addr_g/"
 }
 
-routes() {  # the multicast route on each veth (the kernel drops it when the link goes down)
-  ip -n "$ns_v" route replace 224.0.0.0/4 dev "$veth_v"
+# The vehicle's routes over the link (the kernel drops them when the link goes down), in one
+# command, for ip -batch.
+vehicle_routes="route replace $net/$prefix dev $veth_v src $addr_v
+route replace 224.0.0.0/4 dev $veth_v"
+
+routes() {  # every route over the link: the vehicle's, and the ground's multicast route
+  ip -n "$ns_v" -batch - <<<"$vehicle_routes"
   ip -n "$ns_g" route replace 224.0.0.0/4 dev "$veth_g"
+}
+
+# The link down for MS ms. When a veth comes up, its far end gets its carrier at once but
+# transmits only once the kernel's link watch has run for it (a millisecond or more later): an ARP
+# request that the vehicle sent at once was answered into a queue that still dropped everything,
+# and the vehicle asked again only after net.ipv4.neigh.*.retrans_time_ms (1 s), its traffic
+# held meanwhile (the loop's commands came back about 1.03 s after the link). So the vehicle gets
+# its routes back, and sends anything, only once the ground's end is up; until then its sends
+# fail as they do while the link is down. The commands go to an ip -batch started beforehand,
+# the ground's end is watched by an ip monitor, and the wait is a read that times out: no process
+# starts between the cut and its end (each would cost milliseconds on a loaded machine) but a
+# look at the ground's end when its event did not come.
+cut_link() {  # MS
+  local ms="$1" t_down t_up wait_us frac line never mon mon_pid i
+  coproc VEH { exec stdbuf -oL ip -o -n "$ns_v" -batch -; }
+  exec {mon}< <(exec stdbuf -oL ip -o -n "$ns_g" monitor link)
+  mon_pid=$!
+  exec {never}<> <(:)
+  # shellcheck disable=SC2317  # called by the trap
+  end_cut() {
+    exec {never}<&- {mon}<&-
+    kill "$mon_pid" 2>/dev/null || true
+    if [[ -n ${VEH_PID:-} ]]; then
+      local veh_in="${VEH[1]}" veh_pid="$VEH_PID"
+      exec {veh_in}>&-
+      wait "$veh_pid" || true
+    fi
+  }
+  trap 'end_cut; ip -n "$ns_v" link set "$veth_v" up; routes' EXIT  # an interrupted cut ends
+  marker() {  # waits until the ip -batch has done everything written to it so far
+    echo "link show dev lo" >&"${VEH[1]}"
+    IFS= read -r -t 5 line <&"${VEH[0]}" || fail "ip -batch in $ns_v does not answer"
+  }
+  echo "link set dev $veth_v down" >&"${VEH[1]}"
+  marker
+  t_down="$EPOCHREALTIME"
+  wait_us=$((ms * 1000 - (${EPOCHREALTIME/./} - ${t_down/./})))
+  if ((wait_us > 0)); then
+    frac="00000$((wait_us % 1000000))"
+    read -r -t "$((wait_us / 1000000)).${frac: -6}" -u "$never" _ || true
+  fi
+  echo "link set dev $veth_v up" >&"${VEH[1]}"
+  # The ground's end up (its "state UP" event; a look of its own now and then, in case the
+  # monitor started too late for the event).
+  for ((i = 0; ; i++)); do
+    if IFS= read -r -t 0.01 line <&"$mon"; then
+      [[ $line == *"$veth_g"*" state UP "* ]] && break
+    elif [[ $(ip -n "$ns_g" -o link show dev "$veth_g") == *" state UP "* ]]; then
+      break
+    fi
+    ((i < 200)) || fail "the ground's end of the link did not come up"
+  done
+  echo "$vehicle_routes" >&"${VEH[1]}"
+  marker
+  t_up="$EPOCHREALTIME"
+  trap - EXIT
+  end_cut
+  ip -n "$ns_g" route replace 224.0.0.0/4 dev "$veth_g"
+  # Wall-clock times (CLOCK_REALTIME, s since the epoch), for matching with a run's records.
+  echo "$prog: link down at $t_down, up at $t_up ($(((${t_up/./} - ${t_down/./}) / 1000)) ms)"
 }
 
 bench_down() {
@@ -117,7 +187,7 @@ bench_up() {
   ip link add "$veth_v" type veth peer name "$veth_g"
   ip link set "$veth_v" netns "$ns_v"
   ip link set "$veth_g" netns "$ns_g"
-  ip -n "$ns_v" addr add "$addr_v/$prefix" dev "$veth_v"
+  ip -n "$ns_v" addr add "$addr_v/$prefix" dev "$veth_v" noprefixroute
   ip -n "$ns_g" addr add "$addr_g/$prefix" dev "$veth_g"
   ip -n "$ns_v" link set lo up
   ip -n "$ns_g" link set lo up
@@ -171,18 +241,12 @@ case "$cmd" in
     need_up
     need_nft
     restore
+    ip -n "$ns_v" link set "$veth_v" up
+    routes
     echo "$prog: bench $name: faults removed" ;;
   cut)
     need_up
-    ms="${args[1]}"
-    ip -n "$ns_v" link set "$veth_v" down
-    t_down="$EPOCHREALTIME"
-    sleep "$(printf '%d.%03d' $((ms / 1000)) $((ms % 1000)))"
-    ip -n "$ns_v" link set "$veth_v" up
-    t_up="$EPOCHREALTIME"
-    routes
-    # Wall-clock times (CLOCK_REALTIME, s since the epoch), for matching with a run's records.
-    echo "$prog: link down at $t_down, up at $t_up ($(((${t_up/./} - ${t_down/./}) / 1000)) ms)" ;;
+    cut_link "${args[1]}" ;;
   loss)
     need_up
     need_nft

@@ -33,7 +33,10 @@ check "restore removes every rule" bash -c "[[ -z \$(ip netns exec $BENCH-vehicl
 sleep 0.2
 check "during a cut the link is down" bash -c "ip -n $BENCH-ground -o link show $BENCH-gnd | grep -q 'NO-CARRIER\|state DOWN\|LOWERLAYERDOWN'"
 wait
-check "after a cut the link is up with its multicast route" bash -c "ip -n $BENCH-vehicle -o link show $BENCH-veh | grep -q 'state UP' && ip -n $BENCH-vehicle route | grep -q '^224.0.0.0/4'"
+check "after a cut the link is up with its routes" bash -c "ip -n $BENCH-vehicle -o link show $BENCH-veh | grep -q 'state UP' && ip -n $BENCH-vehicle route | grep -q '^224.0.0.0/4' && ip -n $BENCH-vehicle route | grep -q '^169.254.141.0/24 dev $BENCH-veh'"
+cut_ms="$(sed -n 's/.*link down at .*(\([0-9]*\) ms)$/\1/p' "$tmp/cut.out")"
+check "the cut lasted at least its 400 ms and under 450 ($cut_ms ms)" test "${cut_ms:-0}" -ge 400 -a "${cut_ms:-0}" -lt 450
+check "nothing of the cut still runs" bash -c "! pgrep -f 'ip -o -n $BENCH-(vehicle -batch|ground monitor)' >/dev/null"
 
 "$bench" --name "$BENCH" loss 10 >/dev/null
 check "down removes everything" "$bench" --name "$BENCH" down
