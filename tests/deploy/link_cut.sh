@@ -3,7 +3,8 @@
 # two-host deployment (default deploy/deployments/two-host.yaml; give another as $1): the plant
 # holds within 5 periods of the last command and starts the safe descent after its grace time,
 # the supervisor on the ground reports the plant lost within 0.5 s by name, the loop resumes by
-# itself, no limit violation, the end effector back within 1 cm; prints the figures as a table.
+# itself (commands back within 100 ms of the link, as deploy/bench.sh reports its return), no
+# limit violation, the end effector back within 1 cm; prints the figures as a table.
 set -euo pipefail
 BENCH=amsysc1 DOMAIN=144
 source "$(dirname "$0")/lib.sh"
@@ -29,5 +30,6 @@ set -e
 kill "$health_pid" 2>/dev/null || true
 check "the run completes (launch.sh exit $rc)" test "$rc" = 0
 grep -hE "failsafe|lost|silent|heard again|leaving" "$tmp/run/logs/plant.log" "$tmp/run/logs/supervisor.log" | head -30 || true
-check "failsafe, report and recovery" python3 "$root/tests/deploy/run_check.py" cut "$tmp/run" "$tmp/health.log"
+check "failsafe, report and recovery" python3 "$root/tests/deploy/run_check.py" cut "$tmp/run" \
+  "$tmp/health.log" --links "$tmp/cuts.log"
 finish

@@ -2,18 +2,20 @@
 """Judges a run folder of deploy/launch.sh for the deploy tests, and prints its figures.
 
   run_check.py realtime RUN [--max-miss-fraction F]
-  run_check.py cut RUN HEALTH_LOG [--cuts N] [--grace-ms G]
+  run_check.py cut RUN HEALTH_LOG --links BENCH_LOG [--cuts N] [--grace-ms G]
   run_check.py loss RUN --from-mono A --to-mono B
   run_check.py metrics SIM_METRICS RUN_METRICS
 
 realtime: misses (the plant's missed command deadlines, and the supervisor's per service) under
 the fraction of periods; every service reported ok and never lost afterwards; no limit violation.
-cut: for each link cut (a gap of 100 ms or more in the commands the vehicle received): the plant
-holds within 5 periods of the last command, starts the safe descent after its grace time, and is
-back to normal by itself after the link returns; the supervisor (HEALTH_LOG: its health samples
-as seen on the ground host, each line "MONOTONIC_S JSON") reports the plant lost within 0.5 s,
-by name; no limit violation; the end effector back within 1 cm (0.5 s moving RMS), and how long
-that took. loss: no safe descent, the loop continued; misses and EE RMS.
+cut: for each link cut (a gap of 100 ms or more in the commands the vehicle received, matched
+with the cut's "link down at T, up at T" line of deploy/bench.sh in BENCH_LOG): the plant holds
+within 5 periods of the last command, starts the safe descent after its grace time; the commands
+are back within 100 ms of the link, and the plant back to normal by itself within 50 ms of them;
+the supervisor (HEALTH_LOG: its health samples as seen on the ground host, each line
+"MONOTONIC_S JSON") reports the plant lost within 0.5 s, by name; no limit violation; the end
+effector back within 1 cm (0.5 s moving RMS), and how long that took.
+loss: no safe descent, the loop continued; misses and EE RMS.
 metrics: amsys-sim's metrics.json against a run's, bit for bit but for the run's own entries.
 Exit 0 when every check holds, 1 otherwise; one "ok:" or "FAIL:" line per check.
 """
@@ -24,6 +26,7 @@ import csv
 import json
 import math
 import os
+import re
 import sys
 
 FAILS = []
@@ -58,6 +61,32 @@ def commands(run):
            for r in rows(os.path.join(run, "amsys_actuator_command.csv"))]
     out.sort()
     return out
+
+
+def wall_to_mono(run):
+    """Wall-clock seconds -> the recorder's monotonic seconds, near a time: each command carries
+    its wall-clock send time and its monotonic receive time (one machine, two clocks), so
+    send - receive is the clocks' offset less the command's latency; the largest such value
+    within 2 s of a time (the offset can slew) is the offset to within the fastest delivery."""
+    pairs = sorted((int(r["recv_ns"]) * 1e-9, int(r["send_ns"]) * 1e-9)
+                   for r in rows(os.path.join(run, "amsys_actuator_command.csv")))
+    recv = [x[0] for x in pairs]
+
+    def convert(wall):
+        offset = max(w - m for m, w in pairs)  # a first guess, to find the window
+        lo = bisect.bisect_left(recv, wall - offset - 2.0)
+        hi = bisect.bisect_right(recv, wall - offset + 2.0)
+        if hi > lo:
+            offset = max(w - m for m, w in pairs[lo:hi])
+        return wall - offset
+    return convert
+
+
+def bench_links(path):
+    """[(down, up)] wall-clock seconds from deploy/bench.sh's cut lines in a log."""
+    with open(path) as f:
+        return [(float(d), float(u)) for d, u in
+                re.findall(r"link down at ([0-9.]+), up at ([0-9.]+)", f.read())]
 
 
 def ee_error(run):
@@ -160,9 +189,24 @@ def cmd_cut(a):
     cuts = cut_intervals(cmds)
     check(len(cuts) == a.cuts, f"{len(cuts)} command gaps of 100 ms or more (link cuts), "
           f"expected {a.cuts}")
+    links = bench_links(a.links)
+    check(len(links) == a.cuts, f"{len(links)} cuts in {a.links}, expected {a.cuts}")
+    mono = wall_to_mono(a.run)
     table = []
     for k, (down, up, up_stamp) in enumerate(cuts):
         name = f"cut {k + 1}"
+        if k >= len(links):
+            break
+        link_down, link_up = (mono(x) for x in links[k])
+        link_ms = (link_up - link_down) * 1e3
+        # The gap is this cut's: the link went down after the last command before it (give or
+        # take the recorder's own delay in reading it) and came back before the first after.
+        check(down - 0.05 <= link_down <= up and link_down <= link_up <= up + 1.0,
+              f"{name}: the command gap ({down:.3f}-{up:.3f} s) spans the link's cut "
+              f"({link_down:.3f}-{link_up:.3f} s, monotonic)")
+        commands_ms = (up - link_up) * 1e3
+        check(commands_ms < 100, f"{name}: commands back {commands_ms:.1f} ms after the link "
+              f"returned (< 100 ms; the link was down {link_ms:.0f} ms)")
         after = [s for s in fs if s["recv"] > down]
         hold = next((s for s in after if s["failsafe"] >= 1), None)
         descent = next((s for s in after if s["failsafe"] == 2), None)
@@ -181,7 +225,8 @@ def cmd_cut(a):
         check(a.grace_ms - 2 <= descent_ms <= a.grace_ms + 10,
               f"{name}: safe descent {descent_ms:.1f} ms after the hold (grace {a.grace_ms:.0f} ms)")
         check(back["recv"] >= up - 0.005, f"{name}: normal again only once commands are back")
-        check(resume_ms < 1000, f"{name}: normal {resume_ms:.0f} ms after the link returned")
+        check(resume_ms < 50, f"{name}: normal {resume_ms:.0f} ms after the commands came back "
+              f"(< 50 ms)")
         # The supervisor on the ground: the plant reported not ok, by name, within 0.5 s.
         first = next(((ts, h) for ts, h in health if ts > down and h.get("service_id") == 0
                       and h.get("state", 0) != 0), None)
@@ -210,15 +255,17 @@ def cmd_cut(a):
             j += 1
         settle_s = mrms[j][0] - up_stamp if j < len(mrms) else float("inf")
         check(j < len(mrms), f"{name}: EE 0.5 s moving RMS under 1 cm {settle_s:.2f} s after the "
-              f"link returned (peak {peak * 1e3:.1f} mm)")
-        table.append((name, up - down, hold_ms, descent_ms, report_ms, resume_ms, peak, settle_s))
+              f"commands came back (peak {peak * 1e3:.1f} mm)")
+        table.append((name, link_ms, up - down, commands_ms, hold_ms, descent_ms, report_ms,
+                      resume_ms, peak, settle_s))
     check(m["limit_violation_steps"] == 0,
           f"no limit violation ({m['limit_violation_steps']} steps)")
-    print("table: cut | link down ms | hold after ms | descent after hold ms | supervisor report "
-          "ms | normal after link ms | peak EE moving RMS mm | back under 1 cm s")
-    for n, dur, h, d, rep, res, peak, settle in table:
-        print(f"table: {n} | {dur * 1e3:.0f} | {h:.1f} | {d:.1f} | {rep:.0f} | {res:.0f} | "
-              f"{peak * 1e3:.1f} | {settle:.2f}")
+    print("table: cut | link down ms | command gap ms | commands after link ms | hold after ms | "
+          "descent after hold ms | supervisor report ms | normal after commands ms | "
+          "peak EE moving RMS mm | back under 1 cm s")
+    for n, link, gap, cmd, h, d, rep, res, peak, settle in table:
+        print(f"table: {n} | {link:.0f} | {gap * 1e3:.0f} | {cmd:.1f} | {h:.1f} | {d:.1f} | "
+              f"{rep:.0f} | {res:.0f} | {peak * 1e3:.1f} | {settle:.2f}")
     print(f"figures: EE RMS overall {m['overall']['ee_position_rms_m'] * 1e3:.2f} mm")
 
 
@@ -290,6 +337,7 @@ def main():
     c = sub.add_parser("cut")
     c.add_argument("run")
     c.add_argument("health")
+    c.add_argument("--links", required=True, help="deploy/bench.sh's output of the cuts")
     c.add_argument("--cuts", type=int, default=2)
     c.add_argument("--grace-ms", type=float, default=20.0)
     lo = sub.add_parser("loss")
