@@ -30,4 +30,9 @@ if(Python3_FOUND)
     set_tests_properties(Campaign.RefusesABad_${flag} PROPERTIES LABELS reliability
       PASS_REGULAR_EXPRESSION "campaign.py: error: --${flag}: ")
   endforeach()
+  # The target link (network faults) needs a deployment on a bench of deploy/bench.sh.
+  add_test(NAME Campaign.RefusesTheLinkOfADeploymentWithoutABench COMMAND ${Python3_EXECUTABLE}
+    ${campaign} --scenario ${scenario} --at 3 --dry-run --targets link --actions cut)
+  set_tests_properties(Campaign.RefusesTheLinkOfADeploymentWithoutABench PROPERTIES
+    LABELS reliability PASS_REGULAR_EXPRESSION "campaign.py: error: --targets link: .*no hosts")
 endif()

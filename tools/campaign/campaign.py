@@ -3,6 +3,7 @@
 
   tools/campaign/campaign.py --scenario FILE [--deployment FILE] [--targets a,b,...]
                              [--actions a,b,...] [--at S] [--stop-for S] [--restart-after S]
+                             [--cut-ms MS] [--loss P] [--loss-for S]
                              [--out DIR] [--domain N] [--bin DIR] [--table FILE] [--dry-run]
 
 For every target (a service of the deployment, or `record`, the recorder) and every action of the
@@ -22,7 +23,11 @@ run when plant time reaches the scenario's duration, and reads the run folder af
   exits       exit statuses of the processes, the restarted one last
 
 An action is one entry of ACTIONS: a name, what it does (a function of the run and the target's
-pid) and a line of help. Exit 0 when every run was made, 1 when one could not be, 2 on usage.
+pid) and a line of help. The target `link` is the link of the two-host bench the deployment's
+hosts are on (netns:NAME-vehicle and netns:NAME-ground of deploy/bench.sh --name NAME, which must
+be up); its actions are the network faults `cut` and `loss` (deploy/bench.sh cut, loss and
+restore), the others' are the process actions. Exit 0 when every run was made, 1 when one could
+not be, 2 on usage.
 """
 
 import argparse
@@ -91,13 +96,22 @@ def find_process(launcher_pid, executable):
 
 
 class PlantClock:
-    """Plant time, live, from amsys/plant_fault_state (10 Hz and on change)."""
+    """Plant time, live, from amsys/plant_fault_state (10 Hz and on change), heard where the
+    recorder runs (its namespace and DDS interface, and the static peers of a unicast
+    deployment)."""
 
-    def __init__(self, bin_dir, dds, domain):
+    def __init__(self, bin_dir, dep, domain):
+        rec = dep["recorder"]
+        cmd = [os.path.join(bin_dir, "amsys-topic"), "echo", "plant_fault_state", "--json",
+               "--dds", rec["dds"], "--domain", str(domain), "--log-level", "warn"]
+        if rec.get("address"):
+            cmd += ["--dds-interface", rec["address"]]
+        if dep.get("discovery") == "unicast":
+            cmd += ["--dds-peers", ";".join(dep["peers"])]
+        if rec.get("kind") == "netns":
+            cmd = ["ip", "netns", "exec", rec["ns"]] + cmd
         self.proc = subprocess.Popen(
-            [os.path.join(bin_dir, "amsys-topic"), "echo", "plant_fault_state", "--json", "--dds",
-             dds, "--domain", str(domain), "--log-level", "warn"],
-            stdout=subprocess.PIPE, stderr=subprocess.DEVNULL, stdin=subprocess.DEVNULL)
+            cmd, stdout=subprocess.PIPE, stderr=subprocess.DEVNULL, stdin=subprocess.DEVNULL)
         self.fd = self.proc.stdout.fileno()
         os.set_blocking(self.fd, False)
         self.t_s = -1.0
@@ -194,12 +208,58 @@ def act_restart(run, pid, clock):
     run.restart(clock)
 
 
+BENCH = os.path.join(ROOT, "deploy", "bench.sh")
+
+
+def bench(run, *words):
+    """deploy/bench.sh --name NAME WORDS...; its output into the run's logs/bench.log."""
+    r = subprocess.run([BENCH, "--name", run.bench, *words], capture_output=True, text=True,
+                       timeout=120)
+    with open(os.path.join(run.out, "logs", "bench.log"), "a") as f:
+        f.write(r.stdout + r.stderr)
+    if r.returncode != 0:
+        raise RuntimeError(f"bench.sh {' '.join(words)}: exit {r.returncode}: "
+                           f"{(r.stderr or r.stdout).strip()}")
+    return r.stdout.strip()
+
+
+def act_cut(run, pid, clock):
+    run.note(f"link cut {run.args.cut_ms:.0f} ms", clock.now())
+    line = bench(run, "cut", str(int(run.args.cut_ms)))
+    run.note(f"link back: {line.split(': ', 1)[-1]}", clock.now())
+
+
+def act_loss(run, pid, clock):
+    run.note(f"loss {run.args.loss} % both ways", clock.now())
+    try:
+        bench(run, "loss", str(run.args.loss), "both")
+        time.sleep(run.args.loss_for)
+    finally:
+        bench(run, "restore")
+    run.note("loss removed", clock.now())
+
+
 ACTIONS = {
     "sigkill": (act_signal(signal.SIGKILL), "SIGKILL"),
     "sigterm": (act_signal(signal.SIGTERM), "SIGTERM (a clean stop)"),
     "sigstop": (act_stop, "SIGSTOP, SIGCONT after --stop-for seconds"),
     "restart": (act_restart, "SIGKILL, then the same command again after --restart-after seconds"),
+    "cut": (act_cut, "target link: the bench's link down for --cut-ms (deploy/bench.sh cut)"),
+    "loss": (act_loss, "target link: --loss percent lost both ways for --loss-for seconds"),
 }
+NETWORK_ACTIONS = {"cut", "loss"}
+LINK = "link"
+
+
+def bench_of(dep, path):
+    """NAME of the bench whose namespaces NAME-vehicle and NAME-ground the deployment uses."""
+    hosts = {h.get("ns", "") for h in [dep["recorder"], *dep["services"]] if h.get("ns")}
+    names = {ns[:-len("-vehicle")] for ns in hosts if ns.endswith("-vehicle")}
+    for name in names:
+        if f"{name}-ground" in hosts:
+            return name
+    raise UsageError(f"--targets link: {path} has no hosts netns:NAME-vehicle and "
+                     "netns:NAME-ground (a bench of deploy/bench.sh)")
 
 
 # --- reading a run folder ----------------------------------------------------------------------
@@ -225,8 +285,8 @@ def evaluate(run, service_ids, window_s):
         return row
     t_act, mono_act = act["plant_s"], act["mono_ns"]
 
-    # Detection by the supervisor (Health of the target, not ok).
-    sid = service_ids.get(run.target)
+    # Detection by the supervisor (Health of the target, not ok; of the plant for the link).
+    sid = service_ids.get("plant" if run.target == LINK else run.target)
     rows, c = read_csv(os.path.join(out, "amsys_health.csv"))
     row["detection_s"] = None
     if sid is not None and c:
@@ -327,17 +387,18 @@ def on_term(signum, frame):
 def one_run(args, dep, target, action, domain):
     out = os.path.join(args.out, f"{target}-{action}")
     os.makedirs(os.path.join(out, "logs"), exist_ok=True)
-    executable = "amsys-record" if target == "record" else \
+    executable = "" if target == LINK else "amsys-record" if target == "record" else \
         os.path.basename(next(s for s in dep["services"] if s["name"] == target)["executable"])
     run = Run(args, target, executable, out)
     run.action = action
+    run.bench = args.bench
     cmd = [os.path.join(ROOT, "deploy", "launch.sh"), "--deployment", args.deployment,
            "--scenario", args.scenario, "--out", out, "--domain", str(domain), "--bin", args.bin,
            "--keep-going", "--grace", "3"]
     log = open(os.path.join(out, "logs", "launch.log"), "w")
     run.launcher = subprocess.Popen(cmd, stdout=log, stderr=subprocess.STDOUT,
                                     stdin=subprocess.DEVNULL, start_new_session=True)
-    clock = PlantClock(args.bin, dep["recorder"]["dds"], domain)
+    clock = PlantClock(args.bin, dep, domain)
     duration = scenario_duration(args.scenario)
     deadline = time.monotonic() + 3 * duration + 60
     try:
@@ -345,8 +406,8 @@ def one_run(args, dep, target, action, domain):
             if time.monotonic() > deadline:
                 raise RuntimeError("plant time never reached --at")
             time.sleep(0.005)
-        pid = run.pid()
-        if pid is None:
+        pid = None if target == LINK else run.pid()
+        if pid is None and target != LINK:
             raise RuntimeError(f"no {executable} process under the launcher")
         ACTIONS[action][0](run, pid, clock)
         while clock.now() < duration and run.launcher.poll() is None and \
@@ -394,7 +455,11 @@ def table(rows):
         if "error" in r:
             lines.append(f"| {r['target']} | {r['action']} | – | {r['error']} |||||||")
             continue
-        fs = ", ".join(f"{names.get(s, s)} {t:+.3f}" for s, t in r["failsafe"]) or "none"
+        fs = ", ".join(f"{names.get(s, s)} {t:+.3f}" for s, t in r["failsafe"][:6]) or "none"
+        if len(r["failsafe"]) > 6:  # packet loss: many short holds
+            n = {k: sum(1 for s, _ in r["failsafe"] if s == k) for k in names}
+            fs += (f", ... (in all {n[1]} holds, {n[2]} descents, last "
+                   f"{names.get(r['failsafe'][-1][0])} {r['failsafe'][-1][1]:+.3f})")
         det = fmt(r["detection_s"])
         if r.get("detection_state"):
             det += f" ({r['detection_state']})"
@@ -456,13 +521,17 @@ def main(argv):
     p.add_argument("--deployment", default=os.path.join(ROOT, "deploy", "deployments",
                                                         "single-host.yaml"))
     p.add_argument("--targets", default="",
-                   help="comma-separated services of the deployment and/or 'record' "
-                        "(default: every service but the plant, and the recorder)")
+                   help="comma-separated services of the deployment and/or 'record', or 'link' "
+                        "(the two-host bench's link) (default: every service but the plant, "
+                        "and the recorder)")
     p.add_argument("--actions", default=",".join(ACTIONS), help="comma-separated, from: " +
                    ", ".join(ACTIONS))
     p.add_argument("--at", type=float, default=20.0, help="plant time of the action [s]")
     p.add_argument("--stop-for", type=float, default=0.2, help="sigstop: seconds stopped")
     p.add_argument("--restart-after", type=float, default=1.0, help="restart: seconds dead")
+    p.add_argument("--cut-ms", type=int, default=300, help="cut: milliseconds the link is down")
+    p.add_argument("--loss", type=int, default=20, help="loss: percent of packets lost")
+    p.add_argument("--loss-for", type=float, default=2.0, help="loss: seconds of loss")
     p.add_argument("--window", type=float, default=10.0,
                    help="peak error and recovery are judged over this long after the action [s]")
     p.add_argument("--reevaluate", action="store_true",
@@ -488,9 +557,10 @@ def main(argv):
         targets = [t for t in args.targets.split(",") if t] or \
             [n for n in names if n != "plant"] + ["record"]
         for t in targets:
-            if t != "record" and t not in names:
+            if t not in ("record", LINK) and t not in names:
                 raise UsageError(f"--targets: '{t}' is not a service of {args.deployment} "
-                                 f"({', '.join(names)}) nor 'record'")
+                                 f"({', '.join(names)}) nor 'record' nor 'link'")
+        args.bench = bench_of(dep, args.deployment) if LINK in targets else ""
         actions = [a for a in args.actions.split(",") if a]
         for a in actions:
             if a not in ACTIONS:
@@ -500,10 +570,20 @@ def main(argv):
             raise UsageError(f"--at: must be inside the scenario (0, {duration}) s, got {args.at}")
         if not 0 <= args.domain <= 232:
             raise UsageError(f"--domain: 0..232, got {args.domain}")
+        if not 0 < args.cut_ms <= 600000:
+            raise UsageError(f"--cut-ms: 1..600000, got {args.cut_ms}")
+        if not 0 <= args.loss <= 100 or not 0 < args.loss_for < duration:
+            raise UsageError(f"--loss 0..100 and --loss-for inside the scenario, got "
+                             f"{args.loss}, {args.loss_for}")
+        # The link takes the network actions, a process the others.
+        runs = [(t, a) for t in targets for a in actions
+                if (t == LINK) == (a in NETWORK_ACTIONS)]
+        if not runs:
+            raise UsageError("no run: the target link takes the actions "
+                             f"{', '.join(sorted(NETWORK_ACTIONS))}, a process the others")
     except (UsageError, deployment.DeploymentError) as e:
         print(f"{PROG}: error: {e}", file=sys.stderr)
         return 2
-    runs = [(t, a) for t in targets for a in actions]
     if args.reevaluate:
         return reevaluate(args)
     if args.dry_run:
