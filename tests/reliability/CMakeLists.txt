@@ -36,3 +36,12 @@ if(Python3_FOUND)
   set_tests_properties(Campaign.RefusesTheLinkOfADeploymentWithoutABench PROPERTIES
     LABELS reliability PASS_REGULAR_EXPRESSION "campaign.py: error: --targets link: .*no hosts")
 endif()
+
+# tools/bench/soak.sh (30 minutes, outside CI): the files it makes and its usage, in seconds.
+if(TARGET amsys-sim)
+  add_test(NAME Soak.LoopedScenarioFliesAndDeploymentKeepsTwoTopics
+    COMMAND bash ${PROJECT_SOURCE_DIR}/tests/reliability/soak_files.sh ${PROJECT_SOURCE_DIR}
+    ${CMAKE_BINARY_DIR}/bin)
+  set_tests_properties(Soak.LoopedScenarioFliesAndDeploymentKeepsTwoTopics PROPERTIES
+    LABELS reliability TIMEOUT 60)
+endif()
