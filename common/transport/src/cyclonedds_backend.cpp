@@ -1,12 +1,14 @@
 // Cyclone DDS (C API) backend. The only file that includes Cyclone headers, with the generated
 // amsys.h; the message mapping for this vendor is the AMSYS_MESSAGES expansion below.
 #include <dds/dds.h>
+#include <unistd.h>
 
 #include <algorithm>
 #include <mutex>
 
 #include "amsys/transport/security.hpp"
 #include "amsys/transport/transport.hpp"
+#include "amsys/util/system.hpp"
 #include "backend_common.hpp"
 #include "copy_fields.hpp"
 #include "cyclonedds/amsys.h"
@@ -117,6 +119,12 @@ std::string make_config(const ParticipantConfig& config) {
     const std::string hb = std::to_string(kLockstepHeartbeatPeriod.count()) + "ms";
     xml += "<Internal><HeartbeatInterval min=\"1ms\" minsched=\"1ms\" max=\"" + hb + "\">" + hb +
            "</HeartbeatInterval></Internal>";
+  }
+  // The vendor's own trace, for diagnosing discovery and the security handshakes
+  // (docs/security.md, "Vendor logs"): AMSYS_DDS_TRACE=DIR writes DIR/cyclonedds-PID.log.
+  if (const std::string dir = util::env_or("AMSYS_DDS_TRACE", ""); !dir.empty()) {
+    xml += "<Tracing><Category>fatal,error,warning,info,config,discovery</Category><OutputFile>" +
+           dir + "/cyclonedds-" + std::to_string(::getpid()) + ".log</OutputFile></Tracing>";
   }
   xml += "</Domain></CycloneDDS>";
   return xml;

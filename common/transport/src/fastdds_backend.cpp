@@ -5,6 +5,8 @@
 #include <fastdds/dds/domain/DomainParticipant.hpp>
 #include <fastdds/dds/domain/DomainParticipantFactory.hpp>
 #include <fastdds/dds/domain/DomainParticipantListener.hpp>
+#include <fastdds/dds/log/FileConsumer.hpp>
+#include <fastdds/dds/log/Log.hpp>
 #include <fastdds/dds/publisher/DataWriter.hpp>
 #include <fastdds/dds/publisher/DataWriterListener.hpp>
 #include <fastdds/dds/publisher/Publisher.hpp>
@@ -17,12 +19,15 @@
 #include <fastdds/dds/topic/Topic.hpp>
 #include <fastdds/dds/topic/TypeSupport.hpp>
 
+#include <unistd.h>
+
 #include <map>
 #include <mutex>
 #include <sstream>
 
 #include "amsys/transport/security.hpp"
 #include "amsys/transport/transport.hpp"
+#include "amsys/util/system.hpp"
 #include "backend_common.hpp"
 #include "copy_fields.hpp"
 #include "fastdds/amsysPubSubTypes.h"
@@ -152,6 +157,20 @@ void set_security(fdds::DomainParticipantQos& qos, const SecurityFiles& f) {
   p.emplace_back("dds.sec.crypto.plugin", "builtin.AES-GCM-GMAC");
 }
 
+// The vendor's own log, for diagnosing discovery and the security handshakes
+// (docs/security.md, "Vendor logs"): AMSYS_DDS_TRACE=DIR writes Fast DDS's warnings and errors
+// (this build compiles its info messages out) to DIR/fastdds-PID.log. Once per process.
+void start_vendor_log() {
+  static std::once_flag once;
+  std::call_once(once, [] {
+    const std::string dir = util::env_or("AMSYS_DDS_TRACE", "");
+    if (dir.empty()) return;
+    const std::string file = dir + "/fastdds-" + std::to_string(::getpid()) + ".log";
+    fdds::Log::RegisterConsumer(std::make_unique<fdds::FileConsumer>(file));
+    fdds::Log::SetVerbosity(fdds::Log::Kind::Warning);
+  });
+}
+
 std::string hex_of(const unsigned char* bytes, std::size_t n) {
   static const char* digits = "0123456789abcdef";
   std::string out;
@@ -210,6 +229,7 @@ class FastParticipant final : public fdds::DomainParticipantListener {
     builtin.discovery_config.leaseDuration_announcementperiod = Duration_t(0, 200000000);
     if (const auto security = participant_security(config)) set_security(qos, *security);
 
+    start_vendor_log();
     participant_ = fdds::DomainParticipantFactory::get_instance()->create_participant(
         config.domain, qos, this, fdds::StatusMask::none());
     if (participant_ == nullptr) {
