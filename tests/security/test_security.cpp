@@ -1,6 +1,6 @@
 // DDS Security (docs/security.md): the keystore tool, the checks of a bad keystore, the GUID order
 // that makes cross-vendor handshakes work, and what an intruder on the domain can do: nothing.
-// Real vendors, real processes, loopback. Domains 101-112 belong to these tests.
+// Real vendors, real processes, loopback. Domains 101-111 belong to these tests.
 #include <gtest/gtest.h>
 #include <sys/stat.h>
 
@@ -249,11 +249,14 @@ TEST(SecurityGuidOrder, CycloneSideHoldsTheLowerGuidForEveryPairAcrossVendors) {
 struct Pairing {
   Vendor plant, intruder;
 };
-// The intruder's vendor is also the operator's. Not here yet: a Cyclone DDS plant with a Fast DDS
-// operator, which did not match within 10 s in this test (docs/security.md, "Open").
+// The intruder's vendor is also the operator's. A Cyclone DDS plant with a Fast DDS operator is
+// the pairing that needs the encrypted topics protected per submessage: with payload protection
+// only, the Fast DDS operator's fault command writer never paired with the Cyclone DDS plant's
+// reader (docs/security.md, "Across vendors").
 const Pairing kPairings[] = {{Vendor::fastdds, Vendor::fastdds},
                              {Vendor::cyclonedds, Vendor::cyclonedds},
-                             {Vendor::fastdds, Vendor::cyclonedds}};
+                             {Vendor::fastdds, Vendor::cyclonedds},
+                             {Vendor::cyclonedds, Vendor::fastdds}};
 
 class SecurityIntruder : public ::testing::TestWithParam<int> {};
 
@@ -314,7 +317,7 @@ TEST_P(SecurityIntruder, WithoutIdentityMatchesNothingAndItsFaultNeverReachesThe
   EXPECT_EQ(plant.wait(), 0);
 }
 
-INSTANTIATE_TEST_SUITE_P(Pairings, SecurityIntruder, ::testing::Range(0, 3), [](const auto& info) {
+INSTANTIATE_TEST_SUITE_P(Pairings, SecurityIntruder, ::testing::Range(0, 4), [](const auto& info) {
   const Pairing p = kPairings[info.param];
   return "plant_" + vendor_text(p.plant) + "_intruder_" + vendor_text(p.intruder);
 });

@@ -321,15 +321,21 @@ std::string topic_rule(const std::string& expression, bool encrypted) {
          "          <enable_liveliness_protection>true</enable_liveliness_protection>\n"
          "          <enable_read_access_control>true</enable_read_access_control>\n"
          "          <enable_write_access_control>true</enable_write_access_control>\n"
-         "          <metadata_protection_kind>NONE</metadata_protection_kind>\n"
-         "          <data_protection_kind>" +
+         "          <metadata_protection_kind>" +
          (encrypted ? "ENCRYPT" : "NONE") +
-         "</data_protection_kind>\n"
+         "</metadata_protection_kind>\n"
+         "          <data_protection_kind>NONE</data_protection_kind>\n"
          "        </topic_rule>\n";
 }
 
 // No unauthenticated participant; joining, reading and writing every topic under access control;
 // discovery and liveliness encrypted; the policy's topics encrypted.
+//
+// An encrypted topic is protected per submessage (metadata_protection_kind ENCRYPT: the whole DATA
+// submessage, payload included, and the heartbeats and acknowledgments), not per payload
+// (data_protection_kind): with payload protection only, a Cyclone DDS 0.10 reader has no key
+// material of its own and sends its writers no crypto tokens, and a Fast DDS 2.9 writer waits for
+// those tokens before it pairs with the reader, forever (docs/security.md, "Across vendors").
 std::string governance_xml(const Policy& p) {
   std::string x =
       "<?xml version=\"1.0\" encoding=\"UTF-8\"?>\n"
@@ -612,8 +618,10 @@ int run(const Options& o) {
       "  same vendor: either side may start; both vendors complete those handshakes with "
       "their own kind\n");
   std::printf(
-      "  not yet reliable across vendors: some start orders leave Cyclone DDS refusing the Fast "
-      "DDS participants (\"not allowed\"); docs/security.md, \"Open\"\n");
+      "  encrypted topics (%zu): protected per submessage (metadata_protection_kind ENCRYPT); with "
+      "payload protection only (data_protection_kind) a Fast DDS writer never pairs with a Cyclone "
+      "DDS reader (docs/security.md, \"Across vendors\")\n",
+      policy.encrypted.size());
   if (!bad.empty()) {
     std::fprintf(stderr,
                  "amsys-security: error: in these pairs the Fast DDS side would start the "
