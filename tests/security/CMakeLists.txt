@@ -6,8 +6,8 @@ amsys_add_gtest(test_security LABEL security TIMEOUT 120
 target_compile_definitions(test_security PRIVATE ${security_test_defs})
 add_dependencies(test_security amsys-security amsys-topic amsys-fault amsys-plant)
 
-# The secure loop in lockstep (a 6 s scenario with a goal, a payload and a fault) on all-fastdds
-# and all-cyclonedds; started first, as the other lockstep runs are.
+# The secure loop in lockstep (a 6 s scenario with a goal, a payload and a fault) on all-fastdds,
+# all-cyclonedds and mixed-vendor; started first, as the other lockstep runs are.
 amsys_add_gtest(test_secure_lockstep LABEL security TIMEOUT 180 COST 500
   SOURCES test_secure_lockstep.cpp LIBS nlohmann_json::nlohmann_json)
 target_compile_definitions(test_secure_lockstep PRIVATE ${security_test_defs})

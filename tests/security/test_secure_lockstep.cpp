@@ -1,6 +1,7 @@
 // The secure loop: the five services and the recorder in lockstep with DDS Security on, on
-// all-fastdds; every metric the recorder computes equals
-// amsys-sim's for the same scenario (docs/security.md). Domains 112-113.
+// all-fastdds, all-cyclonedds and mixed-vendor (plant and estimator on Cyclone DDS, the rest on
+// Fast DDS, as tests/services/test_distributed.cpp); every metric the recorder computes equals
+// amsys-sim's for the same scenario (docs/security.md). Domains 112-114.
 #include <gtest/gtest.h>
 
 #include <fstream>
@@ -19,11 +20,10 @@ struct Deployment {
 };
 const Deployment kDeployments[] = {
     {"all_fastdds", {}, "fastdds"},
-    // Not yet: all_cyclonedds passed 2 of 4 runs; in the others a handshake still under way when
-    // the plant started (planner, recorder) made the goal or 4 controller status samples late:
-    // the plant's start barrier does not wait for them (docs/security.md, "Open").
-    // Not yet: mixed_vendor (plant and estimator on Cyclone DDS, the rest on Fast DDS) did not
-    // start, the Cyclone DDS side refusing the Fast DDS participants (docs/security.md, "Open").
+    {"all_cyclonedds",
+     {"cyclonedds", "cyclonedds", "cyclonedds", "cyclonedds", "cyclonedds"},
+     "cyclonedds"},
+    {"mixed_vendor", {"cyclonedds", "cyclonedds", "fastdds", "fastdds", "fastdds"}, "fastdds"},
 };
 
 // Every value of amsys-sim's metrics but the run's own (wall time, real-time factor, file names)
@@ -112,7 +112,7 @@ TEST_P(SecureLockstep, RecordedMetricsEqualAmsysSimWithSecurityOn) {
   EXPECT_TRUE(diffs.empty()) << "the secure run's metrics differ from amsys-sim's:\n" << first;
 }
 
-INSTANTIATE_TEST_SUITE_P(Deployments, SecureLockstep, ::testing::Range(0, 1), [](const auto& info) {
+INSTANTIATE_TEST_SUITE_P(Deployments, SecureLockstep, ::testing::Range(0, 3), [](const auto& info) {
   return std::string(kDeployments[info.param].name);
 });
 
