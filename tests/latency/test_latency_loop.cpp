@@ -73,6 +73,17 @@ TEST(LatencyLoop, BadUsageIsOneLineAndExitTwo) {
       test::run(test::bin("amsys-latency") + " loop --deployment /nonexistent.yaml");
   EXPECT_EQ(d.exit_code, 2) << d.out;
   EXPECT_NE(d.out.find("no such file"), std::string::npos) << d.out;
+  // --security goes to every service, each with its own identity: a missing keystore is refused
+  // before any service starts, and one identity for all is refused.
+  const test::CommandResult k =
+      test::run(test::bin("amsys-latency") + " --security /nonexistent-keystore loop");
+  EXPECT_EQ(k.exit_code, 2) << k.out;
+  EXPECT_NE(k.out.find("no such keystore folder: /nonexistent-keystore"), std::string::npos)
+      << k.out;
+  const test::CommandResult i =
+      test::run(test::bin("amsys-latency") + " --security /tmp --security-identity plant loop");
+  EXPECT_EQ(i.exit_code, 2) << i.out;
+  EXPECT_NE(i.out.find("--security-identity: not with loop"), std::string::npos) << i.out;
 }
 
 }  // namespace

@@ -355,10 +355,10 @@ int main(int argc, char** argv) {
   app.add_option("--domain", options.domain, "DDS domain id, 0-232")->capture_default_str();
   util::add_log_option(app, options);
   app.add_option("--security", options.security,
-                 "DDS Security on both sides: the keystore folder made by amsys-security "
-                 "(docs/security.md); default: no security");
+                 "DDS Security on both sides (ping), or on every service (loop): the keystore "
+                 "folder made by amsys-security (docs/security.md); default: no security");
   app.add_option("--security-identity", options.security_identity,
-                 "with --security: the identity of both sides (default: operator)");
+                 "with --security, ping: the identity of both sides (default: operator)");
 
   PingOptions p;
   auto* ping =
@@ -416,7 +416,14 @@ int main(int argc, char** argv) {
   return util::run_main(app, argc, argv, options, [&]() -> int {
     util::install_shutdown_handlers();
     if (*wakeup) return run_wakeup(wk);
-    if (*loop) return latency::run_loop(lo, options.domain, fs_self());
+    if (*loop) {
+      // Each service runs with its own identity from the keystore (deploy/security/policy.yaml).
+      if (!options.security_identity.empty()) {
+        throw UsageError("--security-identity: not with loop (each service uses its own identity)");
+      }
+      lo.security = options.security;
+      return latency::run_loop(lo, options.domain, fs_self());
+    }
     make_participant_config("", options.domain, "", "amsys-latency");
     if (*pong) return run_pong(options, pong_cpu, pong_rt, pong_no_idle);
     return run_ping(options, p, argv[0]);

@@ -160,6 +160,10 @@ void add_loop_options(CLI::App& loop, LoopOptions& o) {
 int run_loop(const LoopOptions& o, int domain, const std::string& self) {
   if (!(o.duration_s > 0 && o.duration_s <= 3600)) throw UsageError("--duration: (0, 3600] s");
   if (!(o.rate_hz > 0 && o.rate_hz <= 20000)) throw UsageError("--rate: (0, 20000] Hz");
+  if (!o.security.empty() && !fs::is_directory(o.security)) {
+    throw UsageError("--security: no such keystore folder: " + o.security +
+                     " (make one with amsys-security)");
+  }
   std::vector<Service> services;
   if (!o.deployment.empty()) {
     if (!fs::exists(o.deployment)) throw UsageError("--deployment: no such file: " + o.deployment);
@@ -222,6 +226,7 @@ int run_loop(const LoopOptions& o, int domain, const std::string& self) {
       argv.insert(argv.end(), {"--rate", fmt_number(o.rate_hz), "--duration",
                                fmt_number(o.duration_s), "--latency-out", latency_file});
     }
+    if (!o.security.empty()) argv.insert(argv.end(), {"--security", o.security});
     argv.insert(argv.end(), s->args.begin(), s->args.end());
     start(*s, argv, dir + "/" + s->name + ".log");
   }
@@ -265,13 +270,16 @@ int run_loop(const LoopOptions& o, int domain, const std::string& self) {
     vendors += (vendors.empty() ? "" : ", ") + s.name + " " + s.dds +
                (s.core >= 0 ? " (core " + std::to_string(s.core) + ")" : "");
   }
-  std::printf("amsys-latency loop: %s; %.0f Hz, %g s; logs %s\n", vendors.c_str(), o.rate_hz,
-              o.duration_s, dir.c_str());
+  std::printf("amsys-latency loop: %s; %.0f Hz, %g s; DDS Security %s; logs %s\n", vendors.c_str(),
+              o.rate_hz, o.duration_s,
+              o.security.empty() ? "off" : ("on (keystore " + o.security + ")").c_str(),
+              dir.c_str());
   std::fputs(runtime::latency_table(latency).c_str(), stdout);
   if (!o.json_file.empty()) {
     nlohmann::json j{{"deployment", o.deployment},
                      {"rate_hz", o.rate_hz},
                      {"duration_s", o.duration_s},
+                     {"security", !o.security.empty()},
                      {"latency", latency}};
     for (const Service& s : services) j["services"][s.name] = {{"dds", s.dds}, {"core", s.core}};
     j["latency"].erase("histograms");

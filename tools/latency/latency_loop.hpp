@@ -18,6 +18,7 @@ struct LoopOptions {
   std::string json_file;
   std::string log_dir;  // the services' logs; empty: a fresh folder under /tmp
   std::string log_level = "warn";
+  std::string security;  // keystore given to every service (each uses its own identity); empty: off
 };
 
 void add_loop_options(CLI::App& loop, LoopOptions& o);
