@@ -256,7 +256,8 @@ TEST(SupervisorSilence, NamesASilentHostAndTheServiceWaitingForItThenThePlantsFa
 
 // Without the hosts the supervisor cannot tell a cut link from dead services: it says who is
 // silent, and which one waits for its input.
-// What each service says it refused reaches its Health sample, and the log once per increase; a
+// What each service says it refused reaches its Health sample, and the log (at most once a
+// second per service, with the increase since it last said it); a
 // lower count is taken for a foreign or reordered sample, except the first after a loss of
 // liveliness: a restarted service counting from 0 again, added to what it refused before.
 TEST(SupervisorRefusals, EachServicesCountIsInItsHealthAndSaidOncePerIncrease) {
@@ -301,11 +302,15 @@ TEST(SupervisorRefusals, EachServicesCountIsInItsHealthAndSaidOncePerIncrease) {
   e.refused_inputs = 0;
   node.on_estimate(e, t + 0.12, t + 0.12);
   EXPECT_EQ(node.tick(t + 0.13).health[1].refused_samples, 2u);
-  // The estimator restarted and refused one sample since.
+  // The estimator restarted and refused one sample since: in Health at once, said a second after
+  // the last time.
   node.on_liveliness(msg::ServiceId::estimator, 0, t + 0.14);
   e.refused_inputs = 1;
   node.on_estimate(e, t + 0.15, t + 0.15);
-  const SupervisorNode::Report& r3 = node.tick(t + 0.2);
+  const SupervisorNode::Report& early = node.tick(t + 0.2);
+  EXPECT_EQ(early.health[1].refused_samples, 3u);
+  for (const std::string& w : early.warnings) EXPECT_FALSE(contains(w, "input sample(s)")) << w;
+  const SupervisorNode::Report& r3 = node.tick(t + 1.0);
   EXPECT_EQ(r3.health[1].refused_samples, 3u);
   bool said = false;
   for (const std::string& w : r3.warnings) {

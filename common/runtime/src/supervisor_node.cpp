@@ -240,11 +240,12 @@ const SupervisorNode::Report& SupervisorNode::tick(double now_s) {
     out.liveliness_lost = h.liveliness_lost;
     Refusals& refused = refused_[static_cast<std::size_t>(i)];
     out.refused_samples = static_cast<std::uint32_t>(refused.total());
-    if (refused.total() > refused.told) {
+    if (refused.total() > refused.told && now_s >= refused.next_tell_s) {
       r.warnings.push_back(
           fmt::format("{}: refused {} input sample(s) since the last report ({} in all)",
                       service_name(s), refused.total() - refused.told, refused.total()));
       refused.told = refused.total();
+      refused.next_tell_s = now_s + 1.0;
     }
     const bool ok = h.level == msg::HealthState::ok;
     std::strncpy(out.last_error.data(), ok ? "" : h.last_error.c_str(), out.last_error.size() - 1);

@@ -92,6 +92,7 @@ class SupervisorNode {
   // service), the counts of its earlier runs, and the total last told in words.
   struct Refusals {
     std::uint64_t run = 0, earlier = 0, told = 0;
+    double next_tell_s = 0;   // said at most once a second
     bool after_loss = false;  // liveliness was lost: the next count may be a new run's
     std::uint64_t total() const { return earlier + run; }
   };
