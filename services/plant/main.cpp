@@ -147,14 +147,22 @@ int main(int argc, char** argv) {
       // Start barrier: a loop to answer, and the scenario's whole schedule in hand, so that the
       // run does not depend on discovery timing.
       const std::size_t expected_events = scenario ? scenario->events.size() : 0;
-      loop.wait_until_ready(
+      const bool ready = loop.wait_until_ready(
           [&](std::size_t events) {
             return meas_writer->matched_count() > 0 && readers.command->matched_count() > 0 &&
                    truth_writer->matched_count() >= f.truth_readers && events >= expected_events;
           },
           stop);
-      spdlog::info("lockstep: loop matched, {} truth readers, scheduled events received",
-                   truth_writer->matched_count());
+      if (ready) {
+        spdlog::info("lockstep: loop matched, {} truth readers, scheduled events received",
+                     truth_writer->matched_count());
+      } else {
+        spdlog::warn(
+            "lockstep: stopped before the start: measurement readers {}, command writers {}, truth "
+            "readers {} of {}, scheduled events expected {}",
+            meas_writer->matched_count(), readers.command->matched_count(),
+            truth_writer->matched_count(), f.truth_readers, expected_events);
+      }
     }
     loop.run(stop);
     loop.publish_state();
