@@ -2,6 +2,7 @@
 // amsys-sim layout (truth.csv, ..., metrics.json) from them so that amsys-report reads a recorded
 // run as it reads a simulated one. On SIGINT/SIGTERM it stops taking samples, writes out every
 // row taken and closes the files: every sample received before the signal is in them.
+#include <algorithm>
 #include <chrono>
 #include <cstdio>
 #include <filesystem>
@@ -125,11 +126,16 @@ double wait_for_end(double duration_s, record::TopicRecorder& recorder) {
 }
 
 // Lockstep: waits until every reader but the held-back one has a writer, then opens that one (not
-// when a signal comes first).
-void wait_for_writers(record::TopicRecorder& recorder) {
+// when a signal or the end of --duration comes first).
+void wait_for_writers(record::TopicRecorder& recorder, double duration_s) {
   const auto start = std::chrono::steady_clock::now();
   auto next_note = start + std::chrono::seconds(5);
   while (true) {
+    if (duration_s > 0 &&
+        std::chrono::steady_clock::now() - start >= std::chrono::duration<double>(duration_s)) {
+      spdlog::warn("lockstep: --duration over before every recorded topic had its writer");
+      return;
+    }
     const std::vector<std::string> missing = recorder.topics_without_writer();
     if (missing.empty()) break;
     if (std::chrono::steady_clock::now() >= next_note) {
@@ -175,12 +181,17 @@ int record_topics(RecordFlags& f, const util::CommonOptions& options, const char
   const bool hold_truth = layout && config.mode == LoopMode::lockstep;
   record::TopicRecorder recorder(*participant, chosen, f.out_dir, layout.get(),
                                  hold_truth ? std::optional(TopicId::truth) : std::nullopt);
-  std::printf("amsys-record: recording %zu topics to %s (%s mode, domain %d)%s\n",
-              recorder.file_count(), f.out_dir.c_str(), f.mode.c_str(), config.domain,
+  std::printf("amsys-record: recording %zu topics to %s (%s mode, domain %d)%s\n", chosen.size(),
+              f.out_dir.c_str(), f.mode.c_str(), config.domain,
               layout ? ", with the amsys-sim layout" : "");
   std::fflush(stdout);
-  if (hold_truth) wait_for_writers(recorder);
-  const double wall_s = wait_for_end(f.duration_s, recorder);
+  const auto recording_start = std::chrono::steady_clock::now();
+  if (hold_truth) wait_for_writers(recorder, f.duration_s);
+  const double waited_s =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - recording_start).count();
+  const double wall_s =
+      waited_s +
+      wait_for_end(f.duration_s > 0 ? std::max(f.duration_s - waited_s, 1e-9) : 0, recorder);
 
   recorder.stop_files();
   if (layout) layout->finish(run_entry(f, config, scenario), wall_s);
