@@ -321,6 +321,36 @@ TEST(SimLayout, StepsLeaveInOrderEachWithItsOwnSamples) {
   EXPECT_EQ(m["clamps"]["plant_steps"], 1);
 }
 
+// One step as the recorder hears it: truth and measurement, then what the loop made of it.
+struct StepParts {
+  bool estimate = true, command = true, status = true;
+};
+void feed_step(record::SimLayoutWriter& w, std::uint64_t k, StepParts parts) {
+  const std::int64_t stamp = static_cast<std::int64_t>(k) * 1'000'000;
+  msg::Truth t{};
+  t.seq = k;
+  t.stamp_ns = stamp;
+  w.on(t);
+  w.on(msg::Measurement{k, stamp, {}});
+  if (parts.estimate) {
+    msg::StateEstimate e{};
+    e.measurement_seq = k;
+    e.stamp_ns = stamp;
+    w.on(e);
+  }
+  if (parts.command) {
+    msg::ActuatorCommand c{};
+    c.measurement_seq = k;
+    c.stamp_ns = stamp;
+    w.on(c);
+  }
+  if (parts.status) {
+    msg::ControllerStatus st{};
+    st.measurement_seq = k;
+    w.on(st);
+  }
+}
+
 // Realtime: a period in which the controller (or the estimator) produced nothing for the
 // measurement is written with the command (or estimate) before, and counted as such, not lost.
 TEST(SimLayout, APeriodWithoutAFreshCommandOrEstimateIsWrittenAndCountedAsSuch) {
@@ -333,26 +363,11 @@ TEST(SimLayout, APeriodWithoutAFreshCommandOrEstimateIsWrittenAndCountedAsSuch) 
   constexpr std::uint64_t kNoCommand = 40, kNoEstimate = 70, kN = 200;
   for (std::uint64_t k = 0; k < kN; ++k) {
     const bool loop_answers = k >= 5;  // the plant's first 5 steps: the loop not answering yet
-    const std::int64_t stamp = static_cast<std::int64_t>(k) * 1'000'000;
-    msg::Truth t{};
-    t.seq = k;
-    t.stamp_ns = stamp;
-    w.on(t);
-    w.on(msg::Measurement{k, stamp, {}});
-    if (k == kNoEstimate || !loop_answers)
-      continue;  // the estimator produced nothing for it: nor the controller
-    msg::StateEstimate e{};
-    e.measurement_seq = k;
-    e.stamp_ns = stamp;
-    w.on(e);
-    if (k == kNoCommand) continue;
-    msg::ActuatorCommand c{};
-    c.measurement_seq = k;
-    c.stamp_ns = stamp;
-    w.on(c);
-    msg::ControllerStatus st{};
-    st.measurement_seq = k;
-    w.on(st);
+    if (k == kNoEstimate || !loop_answers) {
+      feed_step(w, k, {false, false, false});  // the estimator produced nothing: nor the controller
+    } else {
+      feed_step(w, k, {true, k != kNoCommand, k != kNoCommand});
+    }
   }
   w.finish({}, 0.2);
   const record::SimLayoutCounts c = w.counts();
@@ -377,27 +392,7 @@ TEST(SimLayout, ASampleAfterItsStepIsARepeatOrLate) {
   o.decimation = 1;
   record::SimLayoutWriter w(o);
   constexpr std::uint64_t kNoStatus = 20, kN = 100;  // step 20 leaves once command 70 is in
-  for (std::uint64_t k = 0; k < kN; ++k) {
-    const std::int64_t stamp = static_cast<std::int64_t>(k) * 1'000'000;
-    msg::Truth t{};
-    t.seq = k;
-    t.stamp_ns = stamp;
-    w.on(t);
-    w.on(msg::Measurement{k, stamp, {}});
-    msg::StateEstimate e{};
-    e.measurement_seq = k;
-    e.stamp_ns = stamp;
-    w.on(e);
-    msg::ActuatorCommand c{};
-    c.measurement_seq = k;
-    c.stamp_ns = stamp;
-    w.on(c);
-    if (k != kNoStatus) {
-      msg::ControllerStatus st{};
-      st.measurement_seq = k;
-      w.on(st);
-    }
-  }
+  for (std::uint64_t k = 0; k < kN; ++k) feed_step(w, k, {true, true, k != kNoStatus});
   // Step 10 is long written: its measurement, estimate and command come again (a re-send), and
   // step 20's status comes only now.
   w.on(msg::Measurement{10, 10'000'000, {}});
