@@ -149,7 +149,10 @@ void TopicRecorder::close_readers() {
 
 void TopicRecorder::log_rows() const {
   for (const auto& f : files_) {
-    spdlog::info("{}: {} rows", f->path(), f->rows());
+    spdlog::info(
+        "{}: {} rows (every sample received before the stop); {} received after it, not "
+        "written",
+        f->path(), f->rows(), f->after_stop());
   }
 }
 

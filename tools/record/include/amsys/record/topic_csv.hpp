@@ -95,6 +95,8 @@ class TopicFile {
   // loses at most the last second of a CSV, never a part of a row).
   virtual void flush() = 0;
   virtual std::size_t rows() const = 0;
+  // Samples that arrived after stop(): not taken, counted so that the log tells them apart.
+  virtual std::size_t after_stop() const = 0;
   virtual const std::string& path() const = 0;
 };
 
@@ -106,7 +108,10 @@ class TopicCsv final : public TopicFile {
   // False once stopped (the sample is not taken).
   bool write(const T& m, std::int64_t recv_ns) {
     std::lock_guard lock(mutex_);
-    if (stopped_) return false;
+    if (stopped_) {
+      ++after_stop_;
+      return false;
+    }
     add_topic_row(csv_, m, recv_ns);
     return true;
   }
@@ -125,11 +130,16 @@ class TopicCsv final : public TopicFile {
     std::lock_guard lock(mutex_);
     return csv_.rows();
   }
+  std::size_t after_stop() const override {
+    std::lock_guard lock(mutex_);
+    return after_stop_;
+  }
   const std::string& path() const override { return csv_.path(); }
 
  private:
   mutable std::mutex mutex_;
   bool stopped_ = false;
+  std::size_t after_stop_ = 0;
   util::CsvWriter csv_;
 };
 
