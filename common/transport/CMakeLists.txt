@@ -10,6 +10,7 @@ add_library(amsys_transport
   src/topics.cpp
   src/net.cpp
   src/security.cpp
+  src/rtps_guard.cpp
   src/fastdds_backend.cpp
   src/cyclonedds_backend.cpp)
 target_include_directories(amsys_transport PUBLIC include)

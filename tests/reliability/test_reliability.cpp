@@ -649,9 +649,17 @@ void fuzz_the_flying_loop(int domain, const std::string& vendor) {
   ASSERT_TRUE(f.wait_plant(1.5, 20)) << system.log_tails();
   const double t0 = f.plant_s();
   const double wall0 = now_s();
+  // The observer is the test's instrument, not a service under test: a mutated truth sample sent
+  // to it would be taken for the plant's. Its own unicast ports are spared (the two well-known
+  // multicast ones, which the services have bound too, are not).
+  std::string spared;
+  for (int port : test::udp_ports_of(getpid())) {
+    if (port == 7400 + 250 * domain || port == 7401 + 250 * domain) continue;
+    spared += (spared.empty() ? "" : ",") + std::to_string(port);
+  }
   const auto fuzz = test::run("python3 " + std::string(AMSYS_SOURCE_DIR) +
                               "/tools/campaign/rtps_fuzz.py --domain " + std::to_string(domain) +
-                              " --count 3000 --seconds 3 --capture 0.5");
+                              " --count 3000 --seconds 3 --capture 0.5 --spare-ports " + spared);
   // To the scenario's end by the wall clock (the observer may be cut off too), then stop.
   const double end_wall = wall0 + (13.0 - t0) + 1.0;
   while (now_s() < end_wall) std::this_thread::sleep_for(50ms);
@@ -685,13 +693,12 @@ TEST(Reliability, MalformedRtpsDatagramsOnEveryPortCrashNoCycloneDdsServiceNorAp
   fuzz_the_flying_loop(126, "cyclonedds");
 }
 
-// Fails with the Fast DDS 2.9 of Debian: a datagram whose Fast DDS statistics submessage (0x80,
-// which eProsima participants append to their messages) has a wrong length aborts the receiving
-// process (an assert in read_statistics_submessage; the library is built with assertions). Every
-// Fast DDS service died in the first second of the burst (docs/reliability.md, "Malformed
-// datagrams on the wire"). Kept to be run by hand (--gtest_also_run_disabled_tests) until the
-// services guard their Fast DDS receive path.
-TEST(Reliability, DISABLED_MalformedRtpsDatagramsOnEveryPortCrashNoFastDdsService) {
+// With the Fast DDS 2.9 of Debian, a datagram whose statistics submessage (0x80, which eProsima
+// participants append to their messages) is not the last or has another length aborts the
+// receiving process (an assert in the library). The services' Fast DDS participants drop such
+// datagrams before Fast DDS parses them (amsys/transport/rtps_guard.hpp); without that, every Fast
+// DDS service died in the first second of the burst (docs/reliability.md).
+TEST(Reliability, MalformedRtpsDatagramsOnEveryPortCrashNoFastDdsServiceNorApplyBadCommands) {
   fuzz_the_flying_loop(127, "fastdds");
 }
 

@@ -21,3 +21,8 @@ amsys_add_gtest(test_transport_network LABEL transport SERIAL TIMEOUT 120
   SOURCES test_network.cpp LIBS amsys_transport)
 target_compile_definitions(test_transport_network PRIVATE ${transport_test_defs})
 add_dependencies(test_transport_network amsys-topic amsys-latency amsys-plant amsys-controller)
+
+# The check of received datagrams in front of Fast DDS, and a participant that receives bad ones.
+amsys_add_gtest(test_transport_rtps_guard LABEL transport
+  SOURCES test_rtps_guard.cpp LIBS amsys_transport)
+target_compile_definitions(test_transport_rtps_guard PRIVATE ${transport_test_defs})

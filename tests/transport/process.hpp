@@ -8,6 +8,8 @@
 #include <chrono>
 #include <cstdio>
 #include <fstream>
+#include <set>
+#include <sstream>
 #include <string>
 #include <thread>
 #include <vector>
@@ -51,6 +53,23 @@ inline CommandResult run(const std::string& command) {
   const int status = pclose(pipe);
   r.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
   return r;
+}
+
+// The UDP ports that process `pid` has bound (from `ss -uapn`).
+inline std::set<int> udp_ports_of(pid_t pid) {
+  const CommandResult r = run("ss -uapnH");
+  std::set<int> ports;
+  std::istringstream in(r.out);
+  const std::string tag = "pid=" + std::to_string(pid) + ",";
+  for (std::string line; std::getline(in, line);) {
+    if (line.find(tag) == std::string::npos) continue;
+    std::istringstream fields(line);
+    std::string state, recvq, sendq, local;
+    fields >> state >> recvq >> sendq >> local;
+    const auto colon = local.rfind(':');
+    if (colon != std::string::npos) ports.insert(std::stoi(local.substr(colon + 1)));
+  }
+  return ports;
 }
 
 // A child process that runs in the background; killed (SIGKILL) if still running at the end.

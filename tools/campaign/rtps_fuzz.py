@@ -2,6 +2,7 @@
 """Bounded fuzzer of the RTPS ports of one DDS domain, on loopback only.
 
   tools/campaign/rtps_fuzz.py --domain N [--count 3000] [--seconds 3] [--capture 1] [--seed 1]
+                              [--spare-ports P,Q,...]
 
 1. Captures the project's own RTPS traffic on `lo` for --capture seconds (a raw packet socket:
    needs root; without it only random datagrams are sent): UDP datagrams to 127.0.0.1 whose
@@ -10,7 +11,8 @@
    ones (bits flipped, cut short, a submessage's id or length replaced, bytes inserted or
    repeated) and random ones (an RTPS header and random submessages, or random bytes), each to a
    captured destination port or to one of the domain's well-known ports (discovery 7400 + 250 N,
-   7400 + 250 N + 1, and the unicast discovery and user ports of participant indices 0-40).
+   7400 + 250 N + 1, and the unicast discovery and user ports of participant indices 0-40),
+   except the --spare-ports (an observer's own, whose view of the run must stay its own).
 
 Prints one line: what was captured and sent. Exit 0 when the datagrams were sent, 2 on usage.
 """
@@ -114,6 +116,8 @@ def main(argv):
     p.add_argument("--seconds", type=float, default=3.0, help="spread over this long (0.1..60)")
     p.add_argument("--capture", type=float, default=1.0, help="seconds of capture first (0..10)")
     p.add_argument("--seed", type=int, default=1)
+    p.add_argument("--spare-ports", default="",
+                   help="comma-separated UDP ports to send nothing to (an observer's own)")
     try:
         a = p.parse_args(argv)
     except SystemExit as e:
@@ -126,9 +130,17 @@ def main(argv):
         if is_bad:
             print(f"{PROG}: error: {why}", file=sys.stderr)
             return 2
+    try:
+        spared = {int(x) for x in a.spare_ports.split(",") if x.strip()}
+    except ValueError:
+        print(f"{PROG}: error: --spare-ports: comma-separated port numbers, got "
+              f"'{a.spare_ports}'", file=sys.stderr)
+        return 2
     rng = random.Random(a.seed)
     captured = capture(a.capture, a.domain) if a.capture > 0 else []
-    ports = well_known_ports(a.domain) + sorted({port for port, _ in captured})
+    captured = [(port, payload) for port, payload in captured if port not in spared]
+    ports = [q for q in well_known_ports(a.domain) + sorted({port for port, _ in captured})
+             if q not in spared]
     out = socket.socket(socket.AF_INET, socket.SOCK_DGRAM)
     sent = mutated_sent = errors = 0
     start = time.monotonic()
@@ -153,7 +165,8 @@ def main(argv):
     print(f"{PROG}: captured {len(captured)} RTPS datagrams to {len({q for q, _ in captured})} "
           f"ports; sent {sent} datagrams ({mutated_sent} mutated, {sent - mutated_sent} random) to "
           f"{len(ports)} ports of domain {a.domain} on {LOOPBACK} in "
-          f"{time.monotonic() - start:.2f} s; {errors} not sent")
+          f"{time.monotonic() - start:.2f} s; {errors} not sent"
+          + (f"; {len(spared)} ports spared" if spared else ""))
     return 0
 
 

@@ -1,5 +1,5 @@
-#include <cctype>
 #include <spdlog/spdlog.h>
+#include <cctype>
 
 #include <thread>
 

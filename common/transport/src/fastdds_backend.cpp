@@ -1,5 +1,7 @@
 // Fast DDS (C++ API) backend. The only file that includes Fast DDS headers, with the generated
 // amsysPubSubTypes.h; the message mapping for this vendor is the AMSYS_MESSAGES expansion below.
+#include <fastdds/rtps/transport/ChainingTransport.h>
+#include <fastdds/rtps/transport/ChainingTransportDescriptor.h>
 #include <fastdds/rtps/transport/UDPv4TransportDescriptor.h>
 #include <fastrtps/utils/IPLocator.h>
 #include <fastdds/dds/domain/DomainParticipant.hpp>
@@ -19,12 +21,15 @@
 #include <fastdds/dds/topic/Topic.hpp>
 #include <fastdds/dds/topic/TypeSupport.hpp>
 
+#include <spdlog/spdlog.h>
 #include <unistd.h>
 
+#include <atomic>
 #include <map>
 #include <mutex>
 #include <sstream>
 
+#include "amsys/transport/rtps_guard.hpp"
 #include "amsys/transport/security.hpp"
 #include "amsys/transport/transport.hpp"
 #include "amsys/util/system.hpp"
@@ -58,9 +63,40 @@ struct FastType {
   fdds::TopicDataType* (*make_type)();
 };
 
-#define AMSYS_F_TYPE(Type, FIELDS)                                   \
-  FastType{message_ops<::amsys::dds::Type, msg::Type, copy, copy>(), \
-           []() -> fdds::TopicDataType* { return new ::amsys::dds::Type##PubSubType(); }},
+// Logs a sample dropped because it did not deserialize: the first one, then at most every 5 s.
+void note_undecodable(const char* type, const char* what) {
+  static std::atomic<std::uint64_t> count{0};
+  static std::atomic<std::int64_t> last_ns{0};
+  const std::uint64_t n = count.fetch_add(1) + 1;
+  const std::int64_t now = util::monotonic_ns();
+  std::int64_t last = last_ns.load();
+  if ((n == 1 || now - last >= 5'000'000'000) && last_ns.compare_exchange_strong(last, now)) {
+    spdlog::warn("fastdds: dropped a {} sample that does not deserialize ({}); {} so far", type,
+                 what, n);
+  }
+}
+
+// The generated type with its deserialization guarded: the generated code lets Fast CDR's
+// exceptions other than "not enough memory" through (a bad encapsulation header throws
+// BadParamException), which would end the process from the reader's thread. A sample that does
+// not deserialize is dropped and counted instead.
+template <class Generated>
+class GuardedType final : public Generated {
+ public:
+  bool deserialize(rtps::SerializedPayload_t* payload, void* data) override {
+    try {
+      return Generated::deserialize(payload, data);
+    } catch (const std::exception& e) {
+      note_undecodable(this->getName(), e.what());
+      return false;
+    }
+  }
+};
+
+#define AMSYS_F_TYPE(Type, FIELDS)                              \
+  FastType{                                                     \
+      message_ops<::amsys::dds::Type, msg::Type, copy, copy>(), \
+      []() -> fdds::TopicDataType* { return new GuardedType<::amsys::dds::Type##PubSubType>(); }},
 const FastType kTypes[] = {AMSYS_MESSAGES(AMSYS_F_TYPE)};
 #undef AMSYS_F_TYPE
 
@@ -185,6 +221,63 @@ std::string rc_text(const ReturnCode& rc) {
   return std::to_string(rc());
 }
 
+// ---- guarded UDP ------------------------------------------------------------------------------
+// Fast DDS's UDP transport behind a check of every received datagram: one that would abort the
+// receiver or tie up its thread (rtps_drop_reason, docs/reliability.md) is dropped, counted and
+// logged (the first one, then at most once every 5 s), and the participant goes on. Sending is
+// unchanged.
+namespace ftr = eprosima::fastdds::rtps;
+
+struct GuardedUdpDescriptor final : public ftr::ChainingTransportDescriptor {
+  explicit GuardedUdpDescriptor(std::shared_ptr<ftr::UDPv4TransportDescriptor> udp)
+      : ftr::ChainingTransportDescriptor(std::move(udp)) {}
+  ftr::TransportInterface* create_transport() const override;
+};
+
+class GuardedUdpTransport final : public ftr::ChainingTransport {
+ public:
+  explicit GuardedUdpTransport(const GuardedUdpDescriptor& d)
+      : ftr::ChainingTransport(d), descriptor_(d) {}
+
+  ftr::TransportDescriptorInterface* get_configuration() override { return &descriptor_; }
+
+  bool send(rtps::SenderResource* low, const rtps::octet* buffer, std::uint32_t size,
+            ftr::LocatorsIterator* begin, ftr::LocatorsIterator* end,
+            const std::chrono::steady_clock::time_point& timeout) override {
+    return low->send(buffer, size, begin, end, timeout);
+  }
+
+  void receive(ftr::TransportReceiverInterface* next, const rtps::octet* buffer, std::uint32_t size,
+               const rtps::Locator_t& local, const rtps::Locator_t& remote) override {
+    const std::string_view why = rtps_drop_reason(buffer, size);
+    if (why.empty()) {
+      next->OnDataReceived(buffer, size, local, remote);
+      return;
+    }
+    const std::uint64_t n = dropped_.fetch_add(1) + 1;
+    const std::int64_t now = util::monotonic_ns();
+    std::int64_t last = last_note_ns_.load();
+    if ((n == 1 || now - last >= 5'000'000'000) &&
+        last_note_ns_.compare_exchange_strong(last, now)) {
+      spdlog::warn("fastdds: dropped a malformed datagram from {} ({}); {} so far",
+                   rtps::IPLocator::ip_to_string(remote) + ":" + std::to_string(remote.port),
+                   why == "gap" ? "a GAP of more than 2^20 samples, which would keep the receive "
+                                  "thread busy for a long time"
+                                : "a statistics submessage that would abort Fast DDS's receiver",
+                   n);
+    }
+  }
+
+ private:
+  GuardedUdpDescriptor descriptor_;
+  std::atomic<std::uint64_t> dropped_{0};
+  std::atomic<std::int64_t> last_note_ns_{0};
+};
+
+ftr::TransportInterface* GuardedUdpDescriptor::create_transport() const {
+  return new GuardedUdpTransport(*this);
+}
+
 // ---- participant ------------------------------------------------------------------------------
 class FastParticipant final : public fdds::DomainParticipantListener {
  public:
@@ -198,7 +291,7 @@ class FastParticipant final : public fdds::DomainParticipantListener {
     auto udp = std::make_shared<eprosima::fastdds::rtps::UDPv4TransportDescriptor>();
     udp->interfaceWhiteList.push_back(itf.ipv4);
     udp->maxInitialPeersRange = 40;
-    qos.transport().user_transports.push_back(udp);
+    qos.transport().user_transports.push_back(std::make_shared<GuardedUdpDescriptor>(udp));
     auto& builtin = qos.wire_protocol().builtin;
     if (!config.peers.empty()) {
       // Static peers: unicast discovery to each peer's participant ports (port 0: all of the
