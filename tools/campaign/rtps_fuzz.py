@@ -2,7 +2,7 @@
 """Bounded fuzzer of the RTPS ports of one DDS domain, on loopback only.
 
   tools/campaign/rtps_fuzz.py --domain N [--count 3000] [--seconds 3] [--capture 1] [--seed 1]
-                              [--spare-ports P,Q,...]
+                              [--ports all|discovery|user] [--spare-ports P,Q,...]
 
 1. Captures the project's own RTPS traffic on `lo` for --capture seconds (a raw packet socket:
    needs root; without it only random datagrams are sent): UDP datagrams to 127.0.0.1 whose
@@ -36,6 +36,16 @@ def well_known_ports(domain):
         ports.add(pb + dg * domain + 10 + 2 * p)  # discovery unicast of participant index p
         ports.add(pb + dg * domain + 11 + 2 * p)  # user unicast
     return sorted(x for x in ports if x < 65536)
+
+
+def port_kind(port, domain):
+    """'discovery' or 'user' for the domain's well-known ports, 'other' for the rest."""
+    off = port - (7400 + 250 * domain)
+    if off == 0 or (10 <= off <= 90 and off % 2 == 0):
+        return "discovery"
+    if off == 1 or (11 <= off <= 91 and off % 2 == 1):
+        return "user"
+    return "other"
 
 
 def capture(seconds, domain):
@@ -116,6 +126,9 @@ def main(argv):
     p.add_argument("--seconds", type=float, default=3.0, help="spread over this long (0.1..60)")
     p.add_argument("--capture", type=float, default=1.0, help="seconds of capture first (0..10)")
     p.add_argument("--seed", type=int, default=1)
+    p.add_argument("--ports", choices=("all", "discovery", "user"), default="all",
+                   help="send to these of the domain's ports only (discovery: the well-known "
+                        "discovery ports; user: the well-known user-data ports)")
     p.add_argument("--spare-ports", default="",
                    help="comma-separated UDP ports to send nothing to (an observer's own)")
     try:
@@ -139,8 +152,10 @@ def main(argv):
     rng = random.Random(a.seed)
     captured = capture(a.capture, a.domain) if a.capture > 0 else []
     captured = [(port, payload) for port, payload in captured if port not in spared]
+    if a.ports != "all":
+        captured = [(q, d) for q, d in captured if port_kind(q, a.domain) == a.ports]
     ports = [q for q in well_known_ports(a.domain) + sorted({port for port, _ in captured})
-             if q not in spared]
+             if q not in spared and (a.ports == "all" or port_kind(q, a.domain) == a.ports)]
     out = socket.socket(socket.AF_INET, socket.SOCK_DGRAM)
     sent = mutated_sent = errors = 0
     start = time.monotonic()
