@@ -30,3 +30,50 @@ inline constexpr std::size_t kFastddsStatisticsDataSize = 56;
 inline constexpr std::int64_t kMaxGapRange = std::int64_t{1} << 20;
 
 }  // namespace amsys::transport
+
+#include <array>
+#include <mutex>
+#include <unordered_map>
+
+namespace amsys::transport {
+
+// Sequence numbers far ahead of a writer's stream, refused (docs/reliability.md, "Malformed
+// datagrams on the wire"). A mutated datagram that keeps a genuine writer's id and puts its
+// sequence number (a DATA's, a HEARTBEAT's first or last, a GAP's end) far ahead makes the readers
+// of that writer take its real samples for old ones: a best-effort reader drops them until the real
+// numbers catch up, a reliable one gives them up as lost. Per writer (GUID prefix and entity id,
+// the prefix from the RTPS header or an INFO_SRC), this keeps the highest number taken and refuses
+// a datagram with a number more than kMaxSequenceJump above it, unless it is the fifth of a run of
+// such datagrams, each above the one before and within the jump of it: a writer heard again after
+// a long cut is followed after five datagrams. The first datagram of an unknown writer is taken.
+// Thread-safe (one mutex); at most kMaxTrackedWriters writers are followed, those not heard for
+// 2 s making room for new ones.
+class SequenceGuard {
+ public:
+  // True when the datagram is to be dropped.
+  bool refuses(const std::uint8_t* data, std::size_t size, std::int64_t now_ns);
+
+ private:
+  using Key = std::array<std::uint8_t, 16>;
+  struct KeyHash {
+    std::size_t operator()(const Key& k) const noexcept;
+  };
+  struct Stream {
+    std::int64_t top = 0;       // the highest sequence number taken
+    std::int64_t ahead = 0;     // the last of a run of numbers far ahead
+    int ahead_count = 0;        // how long that run is
+    std::int64_t seen_ns = 0;   // when last heard
+  };
+  // Whether `sn` (of `key`) may pass; `take`: the datagram passes, record it.
+  bool allows(const Key& key, std::int64_t sn, std::int64_t now_ns);
+  void make_room(std::int64_t now_ns);
+
+  std::mutex mutex_;
+  std::unordered_map<Key, Stream, KeyHash> streams_;
+};
+
+inline constexpr std::int64_t kMaxSequenceJump = 256;
+inline constexpr std::size_t kMaxTrackedWriters = 4096;
+inline constexpr int kFollowAfter = 5;
+
+}  // namespace amsys::transport
