@@ -27,3 +27,9 @@ if(NOT AMSYS_CYCLONE_SECURITY_DIR)
 endif()
 target_compile_definitions(amsys_transport PRIVATE
   AMSYS_CYCLONE_SECURITY_DIR="${AMSYS_CYCLONE_SECURITY_DIR}")
+
+if(AMSYS_BUILD_BENCHMARKS)
+  add_executable(bench_rtps_guard bench/bench_rtps_guard.cpp)
+  target_compile_options(bench_rtps_guard PRIVATE ${AMSYS_WARNINGS})
+  target_link_libraries(bench_rtps_guard PRIVATE amsys_transport benchmark::benchmark)
+endif()

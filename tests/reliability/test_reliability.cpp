@@ -636,11 +636,12 @@ TEST(Reliability, BadContentOnEveryInputTopicIsRefusedAndTheLoopFliesOn) {
 // mutations of the services' own traffic (captured first) and random ones. What must hold: no
 // service crashes (each one stops cleanly, exit 0, when the run is over), and the vehicle stays
 // safe: no command outside the limits is applied, and if the commands stop the plant's failsafe
-// flies. Whether the loop itself survives is printed, not asserted: a mutated datagram can carry a
-// genuine writer's id with a sequence number far ahead, after which that writer's real samples
-// look old to their readers (plain RTPS has no message authentication; DDS Security adds it), so
-// the loop may be cut and the failsafe take over (docs/reliability.md).
-void fuzz_the_flying_loop(int domain, const std::string& vendor) {
+// flies. Whether the loop itself survives is printed, and asserted with `loop_must_survive`: a
+// mutated datagram can carry a genuine writer's id with a sequence number far ahead, after which
+// that writer's real samples look old to their readers (plain RTPS has no message authentication;
+// DDS Security adds it). The Fast DDS services refuse such datagrams; on Cyclone DDS the loop may
+// be cut and the failsafe take over (docs/reliability.md).
+void fuzz_the_flying_loop(int domain, const std::string& vendor, bool loop_must_survive) {
   auto obs = observer(domain);
   Flight f(*obs);
   const test::Vendors all{vendor, vendor, vendor, vendor, vendor, {}};
@@ -668,6 +669,9 @@ void fuzz_the_flying_loop(int domain, const std::string& vendor) {
   const bool descended = system.log_has("plant", "failsafe safe descent");
   std::printf("the loop %s\n",
               descended ? "was cut: the plant flew the safe descent" : "flew on through the burst");
+  if (loop_must_survive) {
+    EXPECT_FALSE(descended) << "the burst cut the loop\n" << system.log_tails();
+  }
   ASSERT_EQ(fuzz.exit_code, 0) << fuzz.out;
   EXPECT_NE(fuzz.out.find("sent 3000 datagrams"), std::string::npos) << fuzz.out;
   for (const char* name : {"plant", "estimator", "planner", "controller", "supervisor"}) {
@@ -690,16 +694,16 @@ void fuzz_the_flying_loop(int domain, const std::string& vendor) {
 }
 
 TEST(Reliability, MalformedRtpsDatagramsOnEveryPortCrashNoCycloneDdsServiceNorApplyBadCommands) {
-  fuzz_the_flying_loop(126, "cyclonedds");
+  fuzz_the_flying_loop(126, "cyclonedds", false);
 }
 
 // With the Fast DDS 2.9 of Debian, a datagram whose statistics submessage (0x80, which eProsima
 // participants append to their messages) is not the last or has another length aborts the
 // receiving process (an assert in the library). The services' Fast DDS participants drop such
-// datagrams before Fast DDS parses them (amsys/transport/rtps_guard.hpp); without that, every Fast
-// DDS service died in the first second of the burst (docs/reliability.md).
+// datagrams before Fast DDS parses them, and those whose sequence numbers jump far ahead of their
+// writer's (amsys/transport/rtps_guard.hpp): on Fast DDS the loop must fly on through the burst.
 TEST(Reliability, MalformedRtpsDatagramsOnEveryPortCrashNoFastDdsServiceNorApplyBadCommands) {
-  fuzz_the_flying_loop(127, "fastdds");
+  fuzz_the_flying_loop(127, "fastdds", true);
 }
 
 // --- the recorder killed -------------------------------------------------------------------------

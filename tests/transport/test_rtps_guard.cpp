@@ -46,7 +46,7 @@ void add(Bytes& b, std::uint8_t id, std::uint16_t length, std::size_t body, bool
     b.push_back(static_cast<std::uint8_t>(length >> 8));
     b.push_back(static_cast<std::uint8_t>(length & 0xFF));
   }
-  b.insert(b.end(), body, 0x00);
+  b.resize(b.size() + body, 0x00);
 }
 
 constexpr std::uint8_t kInfoTs = 0x09, kData = 0x15, kPad = 0x01, kStats = 0x80;
@@ -78,10 +78,10 @@ Bytes gap(std::int64_t start, std::int64_t base) {
       for (int k = 0; k < 4; ++k) b.push_back(static_cast<std::uint8_t>(w >> (8 * k)));
     }
   };
-  b.insert(b.end(), 8, 0x00);  // reader and writer ids
+  b.resize(b.size() + 8, 0x00);  // reader and writer ids
   put_sn(start);
   put_sn(base);
-  b.insert(b.end(), 4, 0x00);  // numBits
+  b.resize(b.size() + 4, 0x00);  // numBits
   return b;
 }
 
@@ -113,7 +113,7 @@ TEST(RtpsGuard, DropsAStatisticsSubmessageThatIsNotTheLastOrHasAnotherLength) {
   add(first, kPad, 4, 4);
   EXPECT_TRUE(drops(first));
   Bytes cut = fastdds_like();
-  cut.resize(cut.size() - 4);  // the datagram ends inside it
+  cut.erase(cut.end() - 4, cut.end());  // the datagram ends inside it
   EXPECT_TRUE(drops(cut));
 }
 
@@ -137,13 +137,125 @@ TEST(RtpsGuard, ReachesTheStatisticsSubmessageOnEveryWalkOfTheReceivers) {
   Bytes unaligned = header();
   add(unaligned, kData, 41, 41);
   unaligned.insert(unaligned.end(), {kStats, 0x01, 52, 0x00});
-  unaligned.insert(unaligned.end(), 70, 0x00);
+  unaligned.resize(unaligned.size() + 70, 0x00);
   EXPECT_TRUE(drops(unaligned));
   // A zero length ("to the end"): one receiver stops, another reads on into a bad one.
   Bytes zero = header();
   add(zero, kData, 0, 0);
   add(zero, kStats, 52, 52);
   EXPECT_TRUE(drops(zero));
+}
+
+// --- sequence numbers far ahead ----------------------------------------------------------------
+
+void put_u32(Bytes& b, std::uint32_t w) {
+  for (int k = 0; k < 4; ++k) b.push_back(static_cast<std::uint8_t>(w >> (8 * k)));
+}
+void put_sn(Bytes& b, std::int64_t sn) {
+  put_u32(b, static_cast<std::uint32_t>(static_cast<std::uint64_t>(sn) >> 32));
+  put_u32(b, static_cast<std::uint32_t>(static_cast<std::uint64_t>(sn) & 0xFFFFFFFFu));
+}
+
+// A DATA of writer entity `writer` with number `sn` (little endian, 8 bytes of payload).
+void add_data(Bytes& b, std::uint32_t writer, std::int64_t sn) {
+  add(b, kData, 28, 0);
+  put_u32(b, 0x00100000);  // extraFlags, octetsToInlineQos = 16
+  put_u32(b, 0);           // readerId
+  put_u32(b, writer);
+  put_sn(b, sn);
+  b.resize(b.size() + 8, 0x00);
+}
+void add_heartbeat(Bytes& b, std::uint32_t writer, std::int64_t first, std::int64_t last) {
+  add(b, 0x07, 28, 0);
+  put_u32(b, 0);
+  put_u32(b, writer);
+  put_sn(b, first);
+  put_sn(b, last);
+  put_u32(b, 1);  // count
+}
+Bytes data_of(std::uint32_t writer, std::int64_t sn) {
+  Bytes b = header();
+  add_data(b, writer, sn);
+  return b;
+}
+
+constexpr std::uint32_t kWriter = 0x00000302, kOther = 0x00000402;
+
+bool refuses(SequenceGuard& g, const Bytes& b) {
+  return g.refuses(b.data(), b.size(), 0);
+}
+
+TEST(SequenceGuard, AStreamPassesANumberFarAheadOfItIsRefusedTheStreamGoesOn) {
+  SequenceGuard g;
+  for (std::int64_t sn = 100; sn < 200; ++sn) ASSERT_FALSE(refuses(g, data_of(kWriter, sn)));
+  EXPECT_FALSE(refuses(g, data_of(kWriter, 199 + kMaxSequenceJump)));        // samples not heard
+  EXPECT_TRUE(refuses(g, data_of(kWriter, 455 + (std::int64_t{1} << 20))));  // a flipped bit
+  EXPECT_TRUE(refuses(g, data_of(kWriter, std::int64_t{1} << 40)));
+  EXPECT_FALSE(refuses(g, data_of(kWriter, 456)));
+  EXPECT_FALSE(refuses(g, data_of(kWriter, 300)));  // old ones are the readers' to drop
+  // Another writer of the same participant, a writer of another participant: streams of their own.
+  EXPECT_FALSE(refuses(g, data_of(kOther, 5000)));
+  Bytes other_participant = data_of(kWriter, 5000);
+  other_participant[8] ^= 0xFF;  // another GUID prefix
+  EXPECT_FALSE(refuses(g, other_participant));
+  EXPECT_TRUE(refuses(g, data_of(kOther, 90000)));
+}
+
+TEST(SequenceGuard, AWriterHeardAgainAfterALongCutIsFollowedAfterFiveDatagrams) {
+  SequenceGuard g;
+  EXPECT_FALSE(refuses(g, data_of(kWriter, 1000)));
+  for (int k = 1; k < kFollowAfter; ++k) {
+    EXPECT_TRUE(refuses(g, data_of(kWriter, 31000 + k))) << k;
+  }
+  EXPECT_FALSE(refuses(g, data_of(kWriter, 31000 + kFollowAfter)));
+  EXPECT_FALSE(refuses(g, data_of(kWriter, 31001 + kFollowAfter)));
+  // A run that does not hold together (each far from the one before) is never followed.
+  EXPECT_FALSE(refuses(g, data_of(kOther, 1)));
+  for (int k = 1; k <= 3 * kFollowAfter; ++k) {
+    EXPECT_TRUE(refuses(g, data_of(kOther, std::int64_t{k} << 30))) << k;
+  }
+}
+
+TEST(SequenceGuard, AHeartbeatIsJudgedByItsFirstNumberAndAFirstOneStartsAtItsLast) {
+  SequenceGuard g;
+  Bytes hb = header();
+  add_heartbeat(hb, kWriter, 58977, 60000);  // a writer with 60000 written, 1024 kept
+  EXPECT_FALSE(refuses(g, hb));
+  EXPECT_FALSE(refuses(g, data_of(kWriter, 60001)));
+  Bytes ahead_last = header();
+  add_heartbeat(ahead_last, kWriter, 58977, std::int64_t{1} << 40);
+  EXPECT_FALSE(refuses(g, ahead_last));  // readers only ask for what is missing
+  EXPECT_FALSE(refuses(g, data_of(kWriter, 60002)));
+  Bytes ahead_first = header();
+  add_heartbeat(ahead_first, kWriter, std::int64_t{1} << 40, std::int64_t{1} << 40);
+  EXPECT_TRUE(refuses(g, ahead_first));  // readers would give up every real sample below it
+  // A GAP that ends far ahead is refused too; one within the stream is not (gap() is of entity 0).
+  EXPECT_FALSE(refuses(g, data_of(0, 60003)));
+  EXPECT_FALSE(refuses(g, gap(60000, 60004)));
+  EXPECT_TRUE(refuses(g, gap(60003, std::int64_t{1} << 30)));
+}
+
+TEST(SequenceGuard, InfoSourceNamesTheWriterOfWhatFollows) {
+  SequenceGuard g;
+  EXPECT_FALSE(refuses(g, data_of(kWriter, 10)));
+  // INFO_SRC: unused, version, vendor, then another participant's GUID prefix.
+  Bytes b = header();
+  add(b, 0x0C, 20, 0);
+  put_u32(b, 0);
+  put_u32(b, 0x0F010302);
+  for (int i = 0; i < 12; ++i) b.push_back(static_cast<std::uint8_t>(0x70 + i));
+  add_data(b, kWriter, std::int64_t{1} << 30);
+  EXPECT_FALSE(refuses(g, b));  // a writer not heard before
+  EXPECT_FALSE(refuses(g, data_of(kWriter, 11)));
+}
+
+TEST(SequenceGuard, KeepsFollowingItsWritersWhenManyForgedOnesAreSeen) {
+  SequenceGuard g;
+  EXPECT_FALSE(refuses(g, data_of(kWriter, 10)));
+  for (std::uint32_t w = 0; w < 2 * kMaxTrackedWriters; ++w) {
+    EXPECT_FALSE(refuses(g, data_of(0x10000000 + w, 1)));
+  }
+  EXPECT_TRUE(refuses(g, data_of(kWriter, std::int64_t{1} << 30)));
 }
 
 // --- a real Fast DDS participant --------------------------------------------------------------

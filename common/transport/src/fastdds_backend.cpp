@@ -249,27 +249,32 @@ class GuardedUdpTransport final : public ftr::ChainingTransport {
 
   void receive(ftr::TransportReceiverInterface* next, const rtps::octet* buffer, std::uint32_t size,
                const rtps::Locator_t& local, const rtps::Locator_t& remote) override {
-    const std::string_view why = rtps_drop_reason(buffer, size);
+    const std::int64_t now = util::monotonic_ns();
+    std::string_view why = rtps_drop_reason(buffer, size);
+    if (why.empty() && sequences_.refuses(buffer, size, now)) why = "sequence";
     if (why.empty()) {
       next->OnDataReceived(buffer, size, local, remote);
       return;
     }
     const std::uint64_t n = dropped_.fetch_add(1) + 1;
-    const std::int64_t now = util::monotonic_ns();
     std::int64_t last = last_note_ns_.load();
     if ((n == 1 || now - last >= 5'000'000'000) &&
         last_note_ns_.compare_exchange_strong(last, now)) {
       spdlog::warn("fastdds: dropped a malformed datagram from {} ({}); {} so far",
                    rtps::IPLocator::ip_to_string(remote) + ":" + std::to_string(remote.port),
-                   why == "gap" ? "a GAP of more than 2^20 samples, which would keep the receive "
-                                  "thread busy for a long time"
-                                : "a statistics submessage that would abort Fast DDS's receiver",
+                   why == "gap"        ? "a GAP of more than 2^20 samples, which would keep the "
+                                         "receive thread busy for a long time"
+                   : why == "sequence" ? "a sequence number far ahead of its writer's, which "
+                                         "would make its readers drop the real samples"
+                                       : "a statistics submessage that would abort Fast DDS's "
+                                         "receiver",
                    n);
     }
   }
 
  private:
   GuardedUdpDescriptor descriptor_;
+  SequenceGuard sequences_;
   std::atomic<std::uint64_t> dropped_{0};
   std::atomic<std::int64_t> last_note_ns_{0};
 };

@@ -1,9 +1,12 @@
 #pragma once
 // A check of received RTPS datagrams, made before Fast DDS parses them (docs/reliability.md,
 // "Malformed datagrams on the wire"). No DDS types: it reads bytes only.
+#include <array>
 #include <cstddef>
 #include <cstdint>
+#include <mutex>
 #include <string_view>
+#include <unordered_map>
 
 namespace amsys::transport {
 
@@ -31,11 +34,14 @@ inline constexpr std::int64_t kMaxGapRange = std::int64_t{1} << 20;
 
 }  // namespace amsys::transport
 
-#include <array>
-#include <mutex>
-#include <unordered_map>
-
 namespace amsys::transport {
+
+// The largest step of a writer's sequence number from one datagram to the next that passes without
+// question (at 1 kHz, a quarter of a second of samples not heard), the run of steps beyond it after
+// which the writer is followed, and how many writers are followed at most.
+inline constexpr std::int64_t kMaxSequenceJump = 256;
+inline constexpr int kFollowAfter = 5;
+inline constexpr std::size_t kMaxTrackedWriters = 4096;
 
 // Sequence numbers far ahead of a writer's stream, refused (docs/reliability.md, "Malformed
 // datagrams on the wire"). A mutated datagram that keeps a genuine writer's id and puts its
@@ -59,21 +65,18 @@ class SequenceGuard {
     std::size_t operator()(const Key& k) const noexcept;
   };
   struct Stream {
-    std::int64_t top = 0;       // the highest sequence number taken
-    std::int64_t ahead = 0;     // the last of a run of numbers far ahead
-    int ahead_count = 0;        // how long that run is
-    std::int64_t seen_ns = 0;   // when last heard
+    std::int64_t top = 0;      // the highest sequence number taken
+    std::int64_t ahead = 0;    // the last of a run of numbers far ahead
+    int ahead_count = 0;       // how long that run is
+    std::int64_t seen_ns = 0;  // when last heard
   };
-  // Whether `sn` (of `key`) may pass; `take`: the datagram passes, record it.
-  bool allows(const Key& key, std::int64_t sn, std::int64_t now_ns);
+  // Whether `sn` of the writer `key` may pass; `checked`: a number that readers act on when it is
+  // ahead (one that is not never refuses and is taken as the top only within the jump).
+  bool allows(const Key& key, std::int64_t sn, bool checked, std::int64_t now_ns);
   void make_room(std::int64_t now_ns);
 
   std::mutex mutex_;
   std::unordered_map<Key, Stream, KeyHash> streams_;
 };
-
-inline constexpr std::int64_t kMaxSequenceJump = 256;
-inline constexpr std::size_t kMaxTrackedWriters = 4096;
-inline constexpr int kFollowAfter = 5;
 
 }  // namespace amsys::transport
