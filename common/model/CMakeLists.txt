@@ -6,6 +6,7 @@ add_library(amsys_model
   src/actuators.cpp
   src/faults.cpp
   src/dynamics.cpp
+  src/forward_dynamics.cpp
   src/sensors.cpp
   src/plant.cpp)
 target_include_directories(amsys_model PUBLIC include)

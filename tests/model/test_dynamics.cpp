@@ -5,6 +5,7 @@
 #include <random>
 
 #include "amsys/model/dynamics.hpp"
+#include "amsys/model/plant.hpp"
 #include "model_test_util.hpp"
 
 using namespace amsys::model;
@@ -135,6 +136,44 @@ TEST(Dynamics, CoriolisVectorByNewtonEulerEqualsChristoffelForm) {
     EXPECT_LT((coriolis_vector_christoffel(P(), q, qd, payload) - t.Cqd).norm(),
               1e-12 * (1.0 + t.Cqd.norm()));
   }
+}
+
+// docs/model.md §8.1: the one-pass evaluation the plant integrates against M^-1 (tau - C q' - G)
+// from mass_matrix, coriolis_vector (the dual-number Newton-Euler) and gravity_vector, and its
+// input form against input_matrix and wrench_generalized_force.
+TEST(Dynamics, OnePassForwardDynamicsEqualsTheSeparateTerms) {
+  std::mt19937_64 rng(21);
+  std::uniform_real_distribution<double> eff(0.3, 1.0), drag(0.5, 1.5), wrench(-2.0, 2.0);
+  VehicleParams p = P();
+  p.payload_mass = 0.15;
+  const DynamicsConstants c = dynamics_constants(p);
+  double worst = 0.0;
+  for (int i = 0; i < 2000; ++i) {
+    const Vec8 q = random_q(rng), qd = random_qd(rng, 4.0);
+    const bool payload = (i % 2) == 0;
+    const Vec8 tau = random_qd(rng, 3.0);
+    const Mat8 m = mass_matrix(p, q, payload);
+    const Vec8 bias = coriolis_vector(p, q, qd, payload) + gravity_vector(p, q, payload);
+    const Vec8 expected = m.llt().solve(tau - bias);
+    const Vec8 got = forward_dynamics_tau(c, q, qd, tau, payload);
+    const double err = (got - expected).norm() / (1.0 + expected.norm());
+    worst = std::max(worst, err);
+    EXPECT_LT(err, 1e-12) << "q = " << q.transpose() << ", qd = " << qd.transpose();
+
+    ActuatorGains g;
+    for (auto& v : g.thrust_efficiency) v = eff(rng);
+    for (auto& v : g.drag_ratio_gain) v = drag(rng);
+    for (auto& v : g.torque_efficiency) v = eff(rng);
+    const Vec6 u = random_u(rng);
+    const Vec3 f(wrench(rng), wrench(rng), wrench(rng));
+    const Vec3 t(0.1 * wrench(rng), 0.1 * wrench(rng), 0.1 * wrench(rng));
+    const Vec8 tau_u = input_matrix(p, q, g) * u + wrench_generalized_force(q, f, t);
+    const Vec8 expected_u = m.llt().solve(tau_u - bias);
+    const Vec8 got_u = forward_dynamics_nu(c, q, qd, input_matrix_n(p, g) * u, f, t, payload);
+    EXPECT_LT((got_u - expected_u).norm(), 1e-12 * (1.0 + expected_u.norm()))
+        << "q = " << q.transpose();
+  }
+  RecordProperty("worst_relative_error", (::testing::Message() << worst).GetString());
 }
 
 TEST(Dynamics, GravityIsGradientOfPotentialEnergy) {

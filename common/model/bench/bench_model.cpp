@@ -60,6 +60,20 @@ void BM_ForwardDynamics(benchmark::State& state) {
 }
 BENCHMARK(BM_ForwardDynamics);
 
+// The plant's form (docs/model.md §8.1): constants made once, N u held, B(q) u formed inside.
+void BM_ForwardDynamicsNu(benchmark::State& state) {
+  const VehicleParams& p = default_vehicle_params();
+  const DynamicsConstants c = dynamics_constants(p);
+  Vec8 q = test_q();
+  const Vec8 qd = test_qd();
+  const Vec8 n_u = input_matrix_n(p) * hover_inputs(p, true);
+  for (auto _ : state) {
+    q[kPsi] += 1e-9;
+    benchmark::DoNotOptimize(forward_dynamics_nu(c, q, qd, n_u, Vec3::Zero(), Vec3::Zero(), true));
+  }
+}
+BENCHMARK(BM_ForwardDynamicsNu);
+
 // One 1 ms plant step: clip, faults, RK4 (four forward dynamics), measurement noise.
 void BM_PlantStepRk4(benchmark::State& state) {
   PlantOptions o;

@@ -303,9 +303,7 @@ Vec8 coriolis_vector_christoffel(const VehicleParams& p, const Vec8& q, const Ve
 
 Vec8 forward_dynamics_tau(const VehicleParams& p, const Vec8& q, const Vec8& qd, const Vec8& tau,
                           bool payload) {
-  const Mat8 m = mass_matrix_double(p, q, payload);
-  const Vec8 rhs = tau - coriolis_newton_euler(p, q, qd, payload) - gravity_from_mass(p, m);
-  return m.llt().solve(rhs);
+  return forward_dynamics_tau(dynamics_constants(p), q, qd, tau, payload);
 }
 
 Vec8 forward_dynamics(const VehicleParams& p, const Vec8& q, const Vec8& qd, const Vec6& u,

@@ -82,6 +82,7 @@ Vec8 wrench_generalized_force(const Vec8& q, const Vec3& force_world, const Vec3
 
 PlantCore::PlantCore(const VehicleParams& params, const PlantOptions& options)
     : params_(params),
+      constants_(dynamics_constants(params)),
       options_(options),
       noise_(noise_or(options.noise_mean, params.noise_mean),
              noise_or(options.noise_std, params.noise_std), options.seed) {
@@ -129,6 +130,7 @@ void PlantCore::attach_payload(double mass_kg) {
     throw std::invalid_argument("plant: payload mass must not be negative");
   }
   params_.payload_mass = mass_kg;
+  constants_ = dynamics_constants(params_);
   payload_ = true;
 }
 
@@ -236,27 +238,25 @@ const PlantSample& PlantCore::step(const Vec6& u_command, double dt) {
     Vec3 f_ext = Vec3::Zero();
     Vec3 m_ext = Vec3::Zero();
     if (external) wrench_sum(util::plant_seconds(sub_ns), f_ext, m_ext);
-    auto generalized = [&](const Vec8& q) -> Vec8 {
-      if (!external) return input_matrix(params_, q, gains) * u;
-      return input_matrix(params_, q, gains) * u + wrench_generalized_force(q, f_ext, m_ext);
-    };
-    const Vec8 tau = generalized(q_);
+    // B(q) u = H(q) N u: N u is held with u and the gains, H(q) is re-evaluated at every stage
+    // (inside forward_dynamics_nu, with the stage's own sines and cosines).
+    const Vec8 n_u = input_matrix_n(params_, gains) * u;
     const bool payload = payload_;
-    auto accel = [&](const Vec8& q, const Vec8& qd, const Vec8& tau_q) {
-      return forward_dynamics_tau(params_, q, qd, tau_q, payload);
+    auto accel = [&](const Vec8& q, const Vec8& qd) {
+      return forward_dynamics_nu(constants_, q, qd, n_u, f_ext, m_ext, payload);
     };
-    // Classical RK4 on (q, q'); B(q) u is re-evaluated at every stage because B depends on q.
+    // Classical RK4 on (q, q').
     const Vec8 k1v = qd_;
-    const Vec8 k1a = accel(q_, qd_, tau);
+    const Vec8 k1a = accel(q_, qd_);
     const Vec8 q2 = q_ + 0.5 * h * k1v, qd2 = qd_ + 0.5 * h * k1a;
     const Vec8 k2v = qd2;
-    const Vec8 k2a = accel(q2, qd2, generalized(q2));
+    const Vec8 k2a = accel(q2, qd2);
     const Vec8 q3 = q_ + 0.5 * h * k2v, qd3 = qd_ + 0.5 * h * k2a;
     const Vec8 k3v = qd3;
-    const Vec8 k3a = accel(q3, qd3, generalized(q3));
+    const Vec8 k3a = accel(q3, qd3);
     const Vec8 q4 = q_ + h * k3v, qd4 = qd_ + h * k3a;
     const Vec8 k4v = qd4;
-    const Vec8 k4a = accel(q4, qd4, generalized(q4));
+    const Vec8 k4a = accel(q4, qd4);
     q_ += (h / 6.0) * (k1v + 2.0 * k2v + 2.0 * k3v + k4v);
     qd_ += (h / 6.0) * (k1a + 2.0 * k2a + 2.0 * k3a + k4a);
   }

@@ -48,6 +48,46 @@ Vec8 forward_dynamics(const VehicleParams& params, const Vec8& q, const Vec8& qd
 Vec8 forward_dynamics_tau(const VehicleParams& params, const Vec8& q, const Vec8& qd,
                           const Vec8& tau, bool payload);
 
+// What forward dynamics needs of a parameter set, with the sines and cosines of its constant
+// angles (the DH twists) taken once: for evaluations in a loop (PlantCore remakes it when the
+// payload's mass changes).
+struct DynamicsConstants {
+  struct Dh {
+    double theta_offset = 0.0;
+    double d = 0.0;
+    double a = 0.0;
+    double cos_alpha = 1.0;
+    double sin_alpha = 0.0;
+  };
+  double g = 0.0;
+  double body_mass = 0.0;
+  double link1_mass = 0.0;
+  double link2_mass = 0.0;
+  double payload_mass = 0.0;
+  Mat3 body_inertia = Mat3::Zero();
+  Mat3 link1_inertia = Mat3::Zero();
+  Mat3 link2_inertia = Mat3::Zero();
+  Mat3 base_rotation = Mat3::Identity();
+  double d0 = 0.0;
+  std::array<Dh, 2> dh{};
+  double link1_com_offset = 0.0;  // lc1 - a1
+  double link2_com_offset = 0.0;  // lc2 - a2
+};
+DynamicsConstants dynamics_constants(const VehicleParams& params);
+
+// The same q'' as forward_dynamics_tau from one pass over the kinematics (docs/model.md §8.1):
+// M, C q' and G share their sines, cosines and body-frame terms, and M is solved through the
+// Schur complement of its m_tot I3 block. Equal to M^-1 (tau - C q' - G) of the functions above
+// up to rounding.
+Vec8 forward_dynamics_tau(const DynamicsConstants& constants, const Vec8& q, const Vec8& qd,
+                          const Vec8& tau, bool payload);
+// The plant's form: tau = B(q) u + the external wrench's generalized force, given as
+// n_u = N u (input_matrix_n with the actuator gains, times u: B(q) u = H(q) N u, §7.2), a world
+// force and a body torque (wrench_generalized_force), all mapped with this evaluation's R_b, Q_b.
+Vec8 forward_dynamics_nu(const DynamicsConstants& constants, const Vec8& q, const Vec8& qd,
+                         const Vec8& n_u, const Vec3& force_world, const Vec3& torque_body,
+                         bool payload);
+
 double kinetic_energy(const VehicleParams& params, const Vec8& q, const Vec8& qd, bool payload);
 // V = g sum_i m_i z_i (zero at z_i = 0), computed from the body positions.
 double potential_energy(const VehicleParams& params, const Vec8& q, bool payload);

@@ -140,7 +140,8 @@ class PlantCore {
   bool sensor_primed_ = false;
   Vec6 actuator_state_ = Vec6::Zero();  // lagged actuator outputs
 
-  VehicleParams params_;  // own copy; only payload_mass changes (attach_payload(mass))
+  VehicleParams params_;         // own copy; only payload_mass changes (attach_payload(mass))
+  DynamicsConstants constants_;  // of params_, remade with it
   PlantOptions options_;
   FaultSchedule faults_;
   SensorNoise noise_;
