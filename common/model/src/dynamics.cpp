@@ -2,6 +2,7 @@
 
 #include <Eigen/Cholesky>
 #include <Eigen/LU>
+#include <cmath>
 #include <unsupported/Eigen/AutoDiff>
 
 namespace amsys::model {
@@ -256,8 +257,11 @@ Mat86 input_matrix_n(const VehicleParams& p, const ActuatorGains& gains) {
 
 Mat86 input_matrix(const VehicleParams& p, const Vec8& q, const ActuatorGains& gains) {
   const Mat86 n = input_matrix_n(p, gains);
-  const Mat3 rb = body_rotation(q);
-  const Mat3 qbt = euler_rate_map_body(q).transpose();  // Q_b^T = T_b^T R_b
+  // One cosine and sine per angle for both matrices.
+  const double cth = std::cos(q[kTheta]), sth = std::sin(q[kTheta]);
+  const double cph = std::cos(q[kPhi]), sph = std::sin(q[kPhi]);
+  const Mat3 rb = body_rotation_cs(std::cos(q[kPsi]), std::sin(q[kPsi]), cth, sth, cph, sph);
+  const Mat3 qbt = euler_rate_map_body_cs(cth, sth, cph, sph).transpose();  // Q_b^T = T_b^T R_b
   // Body moments in body-axis order (m_x, m_y, m_z) = (N row phi, N row theta, N row psi):
   // eq. (7) read literally would put the roll moment on the psi row (docs/model.md §7.2).
   Eigen::Matrix<double, 3, 6> moments;

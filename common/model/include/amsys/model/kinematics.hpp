@@ -23,18 +23,24 @@ Mat3T<S> skew(const Vec3T<S>& v) {
   return m;
 }
 
-// R_b = Rz(psi) Ry(theta) Rx(phi) (ZYX yaw-pitch-roll), body to world.
+// R_b = Rz(psi) Ry(theta) Rx(phi) (ZYX yaw-pitch-roll), body to world, from the angles' cosines
+// and sines (for a caller that needs them for more than one matrix).
 template <typename S>
-Mat3T<S> body_rotation(const S& psi, const S& theta, const S& phi) {
-  using std::cos;
-  using std::sin;
-  const S cps = cos(psi), sps = sin(psi), cth = cos(theta), sth = sin(theta), cph = cos(phi),
-          sph = sin(phi);
+Mat3T<S> body_rotation_cs(const S& cps, const S& sps, const S& cth, const S& sth, const S& cph,
+                          const S& sph) {
   Mat3T<S> r;
   r << cps * cth, cps * sth * sph - sps * cph, cps * sth * cph + sps * sph,  //
       sps * cth, sps * sth * sph + cps * cph, sps * sth * cph - cps * sph,   //
       -sth, cth * sph, cth * cph;
   return r;
+}
+
+// R_b from the angles.
+template <typename S>
+Mat3T<S> body_rotation(const S& psi, const S& theta, const S& phi) {
+  using std::cos;
+  using std::sin;
+  return body_rotation_cs<S>(cos(psi), sin(psi), cos(theta), sin(theta), cos(phi), sin(phi));
 }
 
 // T_b: world angular velocity omega = T_b [psi_dot, theta_dot, phi_dot] (docs/model.md §3.1).
@@ -50,17 +56,23 @@ Mat3T<S> euler_rate_map_world(const S& psi, const S& theta) {
   return t;
 }
 
-// Q_b = R_b^T T_b: body angular velocity omega_b = Q_b [psi_dot, theta_dot, phi_dot].
+// Q_b = R_b^T T_b: body angular velocity omega_b = Q_b [psi_dot, theta_dot, phi_dot]; from the
+// cosines and sines of theta and phi.
 template <typename S>
-Mat3T<S> euler_rate_map_body(const S& theta, const S& phi) {
-  using std::cos;
-  using std::sin;
-  const S cth = cos(theta), sth = sin(theta), cph = cos(phi), sph = sin(phi);
+Mat3T<S> euler_rate_map_body_cs(const S& cth, const S& sth, const S& cph, const S& sph) {
   Mat3T<S> q;
   q << -sth, S(0), S(1),     //
       cth * sph, cph, S(0),  //
       cth * cph, -sph, S(0);
   return q;
+}
+
+// Q_b from the angles.
+template <typename S>
+Mat3T<S> euler_rate_map_body(const S& theta, const S& phi) {
+  using std::cos;
+  using std::sin;
+  return euler_rate_map_body_cs<S>(cos(theta), sin(theta), cos(phi), sin(phi));
 }
 
 // The arm expressed in the body frame Sigma_b for joint angles (theta1, theta2).
