@@ -78,12 +78,8 @@ void evaluate(const DynamicsConstants& c, const Vec8& q, const Vec8& qd, bool pa
   const double cps = std::cos(q[kPsi]), sps = std::sin(q[kPsi]);
   const double cth = std::cos(q[kTheta]), sth = std::sin(q[kTheta]);
   const double cph = std::cos(q[kPhi]), sph = std::sin(q[kPhi]);
-  t.rb << cps * cth, cps * sth * sph - sps * cph, cps * sth * cph + sps * sph,  //
-      sps * cth, sps * sth * sph + cps * cph, sps * sth * cph - cps * sph,      //
-      -sth, cth * sph, cth * cph;
-  t.qb << -sth, 0.0, 1.0,   //
-      cth * sph, cph, 0.0,  //
-      cth * cph, -sph, 0.0;
+  t.rb = body_rotation_cs(cps, sps, cth, sth, cph, sph);
+  t.qb = euler_rate_map_body_cs(cth, sth, cph, sph);
 
   // Arm in Sigma_b (§3.2).
   Mat3 a1r, a2r;
@@ -200,34 +196,35 @@ void evaluate(const DynamicsConstants& c, const Vec8& q, const Vec8& qd, bool pa
 }
 
 // M x = rhs with M = [m I3, K; K^T, L]: the Schur complement S = L - K^T K / m is SPD (as M
-// is), factored as L D L^T.
+// is); symmetric elimination on its upper triangle (L D L^T, the forward substitution fused).
 Vec8 solve(const Terms& t, const Vec8& rhs) {
   const double inv_m = 1.0 / t.m_tot;
   Mat5 s;
-  for (int i = 0; i < 5; ++i) {
-    for (int j = i; j < 5; ++j) s(i, j) = t.l(i, j) - t.k.col(i).dot(t.k.col(j)) * inv_m;
+#pragma GCC unroll 5
+  for (int j = 0; j < 5; ++j) {
+#pragma GCC unroll 5
+    for (int i = 0; i <= j; ++i) s(i, j) = t.l(i, j) - t.k.col(i).dot(t.k.col(j)) * inv_m;
   }
   const Vec3 f = rhs.head<3>();
   Vec5 y = rhs.tail<5>() - t.k.transpose() * (f * inv_m);
-  // L D L^T in place (upper triangle of s: s(j, i) = l_ij d_j for j < i, s(i, i) = d_i).
-  Vec5 d;
-  Mat5 lo = Mat5::Identity();
-  for (int i = 0; i < 5; ++i) {
-    for (int j = 0; j < i; ++j) {
-      double v = s(j, i);
-      for (int k = 0; k < j; ++k) v -= lo(i, k) * lo(j, k) * d[k];
-      lo(i, j) = v / d[j];
+  Vec5 inv_d;
+#pragma GCC unroll 5
+  for (int k = 0; k < 5; ++k) {
+    inv_d[k] = 1.0 / s(k, k);
+#pragma GCC unroll 5
+    for (int i = k + 1; i < 5; ++i) {
+      const double l_ik = s(k, i) * inv_d[k];
+#pragma GCC unroll 5
+      for (int j = i; j < 5; ++j) s(i, j) -= l_ik * s(k, j);
+      y[i] -= l_ik * y[k];
     }
-    double v = s(i, i);
-    for (int k = 0; k < i; ++k) v -= lo(i, k) * lo(i, k) * d[k];
-    d[i] = v;
   }
-  for (int i = 0; i < 5; ++i) {
-    for (int k = 0; k < i; ++k) y[i] -= lo(i, k) * y[k];
-  }
-  for (int i = 0; i < 5; ++i) y[i] /= d[i];
+#pragma GCC unroll 5
   for (int i = 4; i >= 0; --i) {
-    for (int k = i + 1; k < 5; ++k) y[i] -= lo(k, i) * y[k];
+    double v = y[i];
+#pragma GCC unroll 5
+    for (int j = i + 1; j < 5; ++j) v -= s(i, j) * y[j];
+    y[i] = v * inv_d[i];
   }
   Vec8 x;
   x.head<3>() = (f - t.k * y) * inv_m;
