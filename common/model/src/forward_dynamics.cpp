@@ -38,6 +38,39 @@ using Mat35 = Eigen::Matrix<double, 3, 5>;
 using Mat5 = Eigen::Matrix<double, 5, 5>;
 using Vec5 = Eigen::Matrix<double, 5, 1>;
 
+// 3x3 products written out: Eigen's small fixed-size products are not always inlined at -O2,
+// and these run some thirty times per evaluation.
+inline Vec3 mul(const Mat3& a, const Vec3& x) {
+  return Vec3(a(0, 0) * x[0] + a(0, 1) * x[1] + a(0, 2) * x[2],
+              a(1, 0) * x[0] + a(1, 1) * x[1] + a(1, 2) * x[2],
+              a(2, 0) * x[0] + a(2, 1) * x[1] + a(2, 2) * x[2]);
+}
+// a^T x
+inline Vec3 mul_t(const Mat3& a, const Vec3& x) {
+  return Vec3(a(0, 0) * x[0] + a(1, 0) * x[1] + a(2, 0) * x[2],
+              a(0, 1) * x[0] + a(1, 1) * x[1] + a(2, 1) * x[2],
+              a(0, 2) * x[0] + a(1, 2) * x[1] + a(2, 2) * x[2]);
+}
+inline Mat3 mul(const Mat3& a, const Mat3& b) {
+  Mat3 r;
+  r.col(0) = mul(a, Vec3(b.col(0)));
+  r.col(1) = mul(a, Vec3(b.col(1)));
+  r.col(2) = mul(a, Vec3(b.col(2)));
+  return r;
+}
+// a^T b
+inline Mat3 mul_t(const Mat3& a, const Mat3& b) {
+  Mat3 r;
+  r.col(0) = mul_t(a, Vec3(b.col(0)));
+  r.col(1) = mul_t(a, Vec3(b.col(1)));
+  r.col(2) = mul_t(a, Vec3(b.col(2)));
+  return r;
+}
+// a b a^T
+inline Mat3 congruence(const Mat3& a, const Mat3& b) {
+  return mul(mul(a, b), Mat3(a.transpose()));
+}
+
 // rot and trans of A = Rz(theta) Tz(d) Tx(a) Rx(alpha) (docs/model.md §3.2).
 void dh(const DynamicsConstants::Dh& row, double joint, Mat3& rot, Vec3& trans) {
   const double th = joint + row.theta_offset;
@@ -88,11 +121,11 @@ void evaluate(const DynamicsConstants& c, const Vec8& q, const Vec8& qd, bool pa
   dh(c.dh[1], q[kTheta2], a2r, a2t);
   const Vec3 o1(0.0, 0.0, -c.d0);
   const Vec3 z1 = c.base_rotation.col(2);
-  const Mat3 r1 = c.base_rotation * a1r;
-  const Vec3 o2 = o1 + c.base_rotation * a1t;
+  const Mat3 r1 = mul(c.base_rotation, a1r);
+  const Vec3 o2 = o1 + mul(c.base_rotation, a1t);
   const Vec3 z2 = r1.col(2);
-  const Mat3 r2 = r1 * a2r;
-  const Vec3 pe = o2 + r1 * a2t;
+  const Mat3 r2 = mul(r1, a2r);
+  const Vec3 pe = o2 + mul(r1, a2t);
   const Vec3 com1 = o2 + r1.col(0) * c.link1_com_offset;
   const Vec3 com2 = pe + r2.col(0) * c.link2_com_offset;
 
@@ -100,7 +133,7 @@ void evaluate(const DynamicsConstants& c, const Vec8& q, const Vec8& qd, bool pa
   // theta_j', so a point's rate is the joint Jacobian column times the joint rate.
   const double w1 = qd[kTheta1], w2 = qd[kTheta2];
   const Vec3 eta_d = qd.segment<3>(kPsi);
-  const Vec3 omega_b = t.qb * eta_d;  // body angular velocity in Sigma_b
+  const Vec3 omega_b = mul(t.qb, eta_d);  // body angular velocity in Sigma_b
   // d/dt Q_b = theta' dQ_b/dtheta + phi' dQ_b/dphi, applied to the (held) Euler rates.
   const double thd = qd[kTheta], phd = qd[kPhi];
   const Vec3 qb0_rate(-cth * thd, -sth * sph * thd + cth * cph * phd,
@@ -138,45 +171,45 @@ void evaluate(const DynamicsConstants& c, const Vec8& q, const Vec8& qd, bool pa
     Vec3 n = Vec3::Zero();
     if (ib != nullptr) {
       // W_i' = [I3 | z1 | z2]: the rotational share of L'.
-      const Vec3 ib_z1 = (*ib) * z1;
+      const Vec3 ib_z1 = mul(*ib, z1);
       s.p += *ib;
       s.p1 += ib_z1;
       s.l11 += z1.dot(ib_z1);
       const Vec3 omega_j = joints >= 2 ? omega_j2 : omega_j1;
       const Vec3 omega_j_rate = joints >= 2 ? Vec3(w2 * z2_rate) : Vec3::Zero();
       if (joints >= 2) {
-        const Vec3 ib_z2 = (*ib) * z2;
+        const Vec3 ib_z2 = mul(*ib, z2);
         s.p2 += ib_z2;
         s.l12 += z1.dot(ib_z2);
         s.l22 += z2.dot(ib_z2);
       }
       const Vec3 w = omega_b + omega_j;
       const Vec3 alpha = omega_b.cross(omega_j) + omega_b_rate + omega_j_rate;
-      n = (*ib) * alpha + w.cross((*ib) * w);
+      n = mul(*ib, alpha) + w.cross(mul(*ib, w));
     }
     s.force += f;
     s.moment += r.cross(f) + n;
     s.tau1 += j1.dot(f) + z1.dot(n);
     if (joints >= 2) s.tau2 += j2.dot(f) + z2.dot(n);
   };
-  const Mat3 ib1 = r1 * c.link1_inertia * r1.transpose();
-  const Mat3 ib2 = r2 * c.link2_inertia * r2.transpose();
+  const Mat3 ib1 = congruence(r1, c.link1_inertia);
+  const Mat3 ib2 = congruence(r2, c.link2_inertia);
   add(c.link1_mass, com1, &ib1, 1);
   add(c.link2_mass, com2, &ib2, 2);
   const bool with_payload = payload && c.payload_mass > 0.0;
   if (with_payload) add(c.payload_mass, pe, nullptr, 2);
   // Body 0: CoM at the origin, so only its rotation counts.
   s.p += c.body_inertia;
-  s.moment += c.body_inertia * omega_b_rate + omega_b.cross(c.body_inertia * omega_b);
+  s.moment += mul(c.body_inertia, omega_b_rate) + omega_b.cross(mul(c.body_inertia, omega_b));
 
   // M (§4): K = R_b [-S(sum m r) Q_b | k_j1 | k_j2], L = Qt^T L' Qt with Qt = blkdiag(Q_b, I2).
   const Vec3& fm = s.first_moment;
-  t.k.leftCols<3>() = t.rb * (-skew<double>(fm) * t.qb);
-  t.k.col(3) = t.rb * s.k_j1;
-  t.k.col(4) = t.rb * s.k_j2;
-  t.l.topLeftCorner<3, 3>() = t.qb.transpose() * s.p * t.qb;
-  t.l.block<3, 1>(0, 3) = t.qb.transpose() * s.p1;
-  t.l.block<3, 1>(0, 4) = t.qb.transpose() * s.p2;
+  t.k.leftCols<3>() = mul(t.rb, mul(skew<double>(Vec3(-fm)), t.qb));
+  t.k.col(3) = mul(t.rb, s.k_j1);
+  t.k.col(4) = mul(t.rb, s.k_j2);
+  t.l.topLeftCorner<3, 3>() = mul_t(t.qb, mul(s.p, t.qb));
+  t.l.block<3, 1>(0, 3) = mul_t(t.qb, s.p1);
+  t.l.block<3, 1>(0, 4) = mul_t(t.qb, s.p2);
   t.l(3, 3) = s.l11;
   t.l(3, 4) = s.l12;
   t.l(4, 4) = s.l22;
@@ -187,8 +220,8 @@ void evaluate(const DynamicsConstants& c, const Vec8& q, const Vec8& qd, bool pa
   t.m_tot = c.body_mass + c.link1_mass + c.link2_mass + (payload ? c.payload_mass : 0.0);
 
   // C q' (§5.2) plus G = g M(z, :)^T (§6).
-  t.bias.head<3>() = t.rb * s.force;
-  t.bias.segment<3>(kPsi) = t.qb.transpose() * s.moment;
+  t.bias.head<3>() = mul(t.rb, s.force);
+  t.bias.segment<3>(kPsi) = mul_t(t.qb, s.moment);
   t.bias[kTheta1] = s.tau1;
   t.bias[kTheta2] = s.tau2;
   t.bias[kZ] += c.g * t.m_tot;
@@ -249,7 +282,7 @@ Vec8 forward_dynamics_nu(const DynamicsConstants& c, const Vec8& q, const Vec8& 
   Vec8 tau;
   tau.head<3>() = t.rb.col(2) * n_u[kZ] + force_world;
   const Vec3 moment_b = Vec3(n_u[kPhi], n_u[kTheta], n_u[kPsi]) + torque_body;
-  tau.segment<3>(kPsi) = t.qb.transpose() * moment_b;
+  tau.segment<3>(kPsi) = mul_t(t.qb, moment_b);
   tau.tail<2>() = n_u.tail<2>();
   return solve(t, tau - t.bias);
 }
