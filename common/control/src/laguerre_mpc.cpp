@@ -1,7 +1,9 @@
 #include "amsys/control/laguerre_mpc.hpp"
 
 #include <Eigen/Dense>
+#include <algorithm>
 #include <cmath>
+#include <complex>
 #include <stdexcept>
 #include <string>
 
@@ -172,7 +174,72 @@ LaguerreMpcDesign design_laguerre_mpc(const LaguerreParams& p, OmegaPsiMethod me
   return d;
 }
 
+LaggedMpcDesign design_lagged_mpc(const LaguerreParams& p, double lag_s) {
+  validate_laguerre_params(p);
+  if (!(lag_s >= 0.0) || !std::isfinite(lag_s)) {
+    throw std::invalid_argument("Laguerre MPC: lag must be finite and not negative");
+  }
+  LaggedMpcDesign d;
+  d.params = p;
+  d.lag_s = lag_s;
+  const AxisModel m3 = augmented_axis_model();
+  const int n = lag_s > 0.0 ? 4 : 3;
+  if (n == 3) {
+    d.a = m3.a;
+    d.b = m3.b;
+    d.c = m3.c;
+  } else {
+    // x = [u; a; q̇; q]: u̇ = input, ȧ = (u - a)/T, q̈ = a.
+    d.a = Eigen::MatrixXd::Zero(4, 4);
+    d.a(1, 0) = 1.0 / lag_s;
+    d.a(1, 1) = -1.0 / lag_s;
+    d.a(2, 1) = 1.0;
+    d.a(3, 2) = 1.0;
+    d.b = Eigen::VectorXd::Unit(4, 0);
+    d.c = Eigen::RowVectorXd::Unit(4, 3);
+  }
+  const Eigen::MatrixXd eye = Eigen::MatrixXd::Identity(n, n);
+  const Eigen::MatrixXd q = d.c.transpose() * d.c;
+  const Eigen::MatrixXd r = Eigen::MatrixXd::Ones(1, 1);
+  d.riccati = linalg::solve_care(d.a + p.beta * eye, d.b, q, r);
+  d.k_lqr = d.b.transpose() * d.riccati;
+  const Eigen::MatrixXd a_alpha = d.a - p.alpha * eye;
+  const Eigen::MatrixXd q_alpha = q + 2.0 * (p.alpha + p.beta) * d.riccati;
+  const int nl = p.terms;
+  d.a_l = laguerre_generator(p.pole, nl);
+  d.l0 = laguerre_initial(p.pole, nl);
+  // Ω, Ψ by the composite-system Lyapunov equation, as omega_psi_lyapunov.
+  Eigen::MatrixXd f = Eigen::MatrixXd::Zero(n + nl, n + nl);
+  f.topLeftCorner(n, n) = a_alpha;
+  f.topRightCorner(n, nl) = d.b * d.l0.transpose();
+  f.bottomRightCorner(nl, nl) = d.a_l.transpose();
+  Eigen::MatrixXd w = Eigen::MatrixXd::Zero(n + nl, n + nl);
+  w.topLeftCorner(n, n) = q_alpha;
+  w.bottomRightCorner(nl, nl) = d.l0 * d.l0.transpose();
+  const Eigen::MatrixXd x_inf = linalg::solve_continuous_lyapunov(f, w);
+  const Eigen::MatrixXd e = linalg::matrix_exponential(f, p.horizon_s);
+  Eigen::MatrixXd x = x_inf - e.transpose() * x_inf * e;
+  x = 0.5 * (x + x.transpose());
+  d.omega = x.bottomRightCorner(nl, nl);
+  d.psi = x.bottomLeftCorner(nl, n);
+  d.k_mpc = d.l0.transpose() * d.omega.ldlt().solve(d.psi);
+  Eigen::VectorXcd ev = linalg::eigenvalues(d.a - d.b * d.k_mpc);
+  std::sort(ev.data(), ev.data() + ev.size(),
+            [](const std::complex<double>& x1, const std::complex<double>& y1) {
+              if (x1.real() != y1.real()) return x1.real() < y1.real();
+              return x1.imag() < y1.imag();
+            });
+  d.mpc_eigenvalues = ev;
+  return d;
+}
+
 Eigen::RowVectorXd predicted_input_change_row(const LaguerreMpcDesign& d, double tau_s) {
+  const int nl = d.params.terms;
+  const Eigen::MatrixXd mm = d.a_l.transpose() + d.params.alpha * Eigen::MatrixXd::Identity(nl, nl);
+  return d.l0.transpose() * linalg::integral_of_exponential(mm, tau_s);
+}
+
+Eigen::RowVectorXd predicted_input_change_row(const LaggedMpcDesign& d, double tau_s) {
   const int nl = d.params.terms;
   const Eigen::MatrixXd mm = d.a_l.transpose() + d.params.alpha * Eigen::MatrixXd::Identity(nl, nl);
   return d.l0.transpose() * linalg::integral_of_exponential(mm, tau_s);

@@ -71,8 +71,29 @@ LaguerreMpcDesign design_laguerre_mpc(const LaguerreParams& p,
                                       OmegaPsiMethod method = OmegaPsiMethod::kLyapunov,
                                       double quadrature_step_s = 5e-4);
 
+// The design model with a first-order actuator lag between u_mpc and q̈ (docs/control.md §10):
+// x = [u_mpc; a; q̇; q], ȧ = (u_mpc - a) / T_lag, q̈ = a; input u̇_mpc, output q. With T_lag = 0 it
+// is the model of eq. (14). Same Q = C^T C, R = 1, α, β and Laguerre network as the 3-state
+// design; every field is dynamic-size (4 states, or 3 when lag_s = 0).
+inline constexpr int kMaxAxisStates = 4;
+struct LaggedMpcDesign {
+  LaguerreParams params;
+  double lag_s = 0.0;
+  Eigen::MatrixXd a, b, c;           // design model
+  Eigen::MatrixXd riccati;           // CARE of (A + βI, B, Q, R)
+  Eigen::RowVectorXd k_lqr;          // LQR gain of the β-shifted model
+  Eigen::MatrixXd a_l;               // Laguerre generator
+  Eigen::VectorXd l0;                // L(0)
+  Eigen::MatrixXd omega;             // Ω
+  Eigen::MatrixXd psi;               // Ψ (N x states)
+  Eigen::RowVectorXd k_mpc;          // u̇ = -K_mpc x̃
+  Eigen::VectorXcd mpc_eigenvalues;  // eig(A - B K_mpc), sorted by real part
+};
+LaggedMpcDesign design_lagged_mpc(const LaguerreParams& p, double lag_s);
+
 // Row vector r with u(τ) - u(0) = ∫_0^τ u̇ = r η for the actual (unweighted) input rate
 // u̇(τ) = e^{ατ} L(τ)^T η (docs/control.md §2.4): r = L(0)^T ∫_0^τ e^{(A_l^T + αI) s} ds.
 Eigen::RowVectorXd predicted_input_change_row(const LaguerreMpcDesign& d, double tau_s);
+Eigen::RowVectorXd predicted_input_change_row(const LaggedMpcDesign& d, double tau_s);
 
 }  // namespace amsys::control
