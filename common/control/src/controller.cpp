@@ -22,15 +22,25 @@ constexpr std::array<int, 4> kRotorAxes = {model::kZ, model::kPsi, model::kTheta
 }  // namespace
 
 AxisMpc::AxisMpc(const LaguerreParams& params, double period_s,
-                 const ConstraintSettings& constraints)
-    : design(design_laguerre_mpc(params)) {
+                 const ConstraintSettings& constraints, double lag)
+    : design(design_laguerre_mpc(params)), lag_s(lag) {
   const int n = params.terms;
   k_mpc = design.k_mpc;
   l0 = design.l0;
-  const Eigen::MatrixXd omega_inv_d = design.omega.ldlt().solve(Eigen::MatrixXd::Identity(n, n));
+  Eigen::MatrixXd omega_inv_d = design.omega.ldlt().solve(Eigen::MatrixXd::Identity(n, n));
   omega_inv = omega_inv_d;
-  const Eigen::MatrixXd eta_gain_d = -omega_inv_d * design.psi;
+  Eigen::MatrixXd eta_gain_d = -omega_inv_d * design.psi;
   eta_gain = eta_gain_d;
+  if (lag_s > 0.0) {
+    // docs/control.md §10.1: the lag enters the design model as a fourth state.
+    states = 4;
+    lagged = design_lagged_mpc(params, lag_s);
+    k_mpc4 = lagged.k_mpc;
+    omega_inv_d = lagged.omega.ldlt().solve(Eigen::MatrixXd::Identity(n, n));
+    omega_inv = omega_inv_d;
+    eta_gain_d = -omega_inv_d * lagged.psi;
+    eta_gain4 = eta_gain_d;
+  }
   instants = constraints.instant_count;
   Eigen::MatrixXd r(instants, n);
   for (int j = 0; j < instants; ++j) {
@@ -46,7 +56,11 @@ AxisMpc::AxisMpc(const LaguerreParams& params, double period_s,
   const Eigen::MatrixXd h_d = m * omega_inv_d * m.transpose();
   h = h_d;
   const Eigen::MatrixXd rg = m * eta_gain_d;
-  rows_gain = rg;
+  if (states == 4) {
+    rows_gain4 = rg;
+  } else {
+    rows_gain = rg;
+  }
 }
 
 estimation::EstimatorConfig estimator_config(const ControllerProfile& profile,
@@ -74,8 +88,9 @@ ControllerDesign::ControllerDesign(const ControllerProfile& profile,
     throw std::invalid_argument("controller: bad number of constraint instants");
   }
   for (int i = 0; i < kAxisCount; ++i) {
-    axes_[static_cast<std::size_t>(i)] = AxisMpc(profile_.axes[static_cast<std::size_t>(i)].mpc,
-                                                 profile_.period_s, profile_.constraints);
+    axes_[static_cast<std::size_t>(i)] =
+        AxisMpc(profile_.axes[static_cast<std::size_t>(i)].mpc, profile_.period_s,
+                profile_.constraints, profile_.actuator_model.axis_lag_s(i));
   }
   rigid_inertia_ = model::mass_matrix(vehicle_, model::Vec8::Zero(), false).diagonal();
   estimator_ = control::estimator_config(profile_, vehicle_);
@@ -104,24 +119,25 @@ model::Vec8 ControllerDesign::dob_bandwidth() const {
   return v;
 }
 
-AxisSolve ControllerDesign::solve_axis(int q_index, const Eigen::Vector3d& x_err, double u_prev,
-                                       double lo, double hi, bool bounded,
-                                       HildrethWorkspace& work) const {
-  const AxisMpc& a = axes_[static_cast<std::size_t>(q_index)];
+template <class XErr, class K, class EtaGain, class RowGain>
+AxisSolve ControllerDesign::solve(const AxisMpc& a, const XErr& x_err, const K& k,
+                                  const EtaGain& eta_gain, const RowGain& rows_gain, double u_prev,
+                                  double lo, double hi, bool bounded,
+                                  HildrethWorkspace& work) const {
   AxisSolve s;
-  s.rate = -a.k_mpc.dot(x_err);  // = L(0)^T η0
+  s.rate = -k.dot(x_err);  // = L(0)^T η0
   if (!bounded || !profile_.constraints.enabled) return s;
   const int n = a.instants;
   Eigen::Matrix<double, Eigen::Dynamic, 1, 0, AxisMpc::kMaxRows, 1> gamma(2 * n);
   gamma.head(n).setConstant(hi - u_prev);
   gamma.tail(n).setConstant(u_prev - lo);
   Eigen::Matrix<double, Eigen::Dynamic, 1, 0, AxisMpc::kMaxRows, 1> m_eta0(2 * n);
-  m_eta0.noalias() = a.rows_gain * x_err;
+  m_eta0.noalias() = rows_gain * x_err;
   bool feasible = true;
   for (int i = 0; i < 2 * n; ++i) feasible = feasible && m_eta0(i) <= gamma(i);
   if (feasible) return s;
   AxisMpc::EtaVector eta(a.design.params.terms);
-  eta.noalias() = a.eta_gain * x_err;
+  eta.noalias() = eta_gain * x_err;
   s.qp = hildreth_solve(a.omega_inv, a.rows, a.h, m_eta0, gamma, eta, work, qp_options_);
   if (eta.allFinite()) s.rate = a.l0.dot(eta);
   if (s.qp.converged && eta.allFinite()) return s;
@@ -130,6 +146,20 @@ AxisSolve ControllerDesign::solve_axis(int q_index, const Eigen::Vector3d& x_err
   s.fallback = true;
   s.rate = std::clamp(s.rate, (lo - u_prev) / profile_.period_s, (hi - u_prev) / profile_.period_s);
   return s;
+}
+
+AxisSolve ControllerDesign::solve_axis(int q_index, const Eigen::Vector3d& x_err, double u_prev,
+                                       double lo, double hi, bool bounded,
+                                       HildrethWorkspace& work) const {
+  const AxisMpc& a = axes_[static_cast<std::size_t>(q_index)];
+  return solve(a, x_err, a.k_mpc, a.eta_gain, a.rows_gain, u_prev, lo, hi, bounded, work);
+}
+
+AxisSolve ControllerDesign::solve_axis(int q_index, const Eigen::Vector4d& x_err, double u_prev,
+                                       double lo, double hi, bool bounded,
+                                       HildrethWorkspace& work) const {
+  const AxisMpc& a = axes_[static_cast<std::size_t>(q_index)];
+  return solve(a, x_err, a.k_mpc4, a.eta_gain4, a.rows_gain4, u_prev, lo, hi, bounded, work);
 }
 
 Controller::Controller(const ControllerProfile& profile, const model::VehicleParams& nominal)
@@ -144,6 +174,15 @@ Controller::Controller(std::shared_ptr<const ControllerDesign> design)
     w.lambda.setZero(kMaxQpConstraints);
     w.correction.resize(kMaxQpVariables);
   }
+  const ActuatorModelSettings& am = design_->profile().actuator_model;
+  actuator_model_ = am.any();
+  delay_ = am.loop_delay_periods;
+  const double ts = design_->profile().period_s;
+  // Exact step of dy/dt = (u - y)/T, as the plant's (docs/model.md §16.1): y += (u - y)(1 -
+  // e^{-Ts/T}).
+  const auto factor = [ts](double tau) { return tau > 0.0 ? 1.0 - std::exp(-ts / tau) : 1.0; };
+  for (int j = 0; j < 6; ++j) lag_factor_(j) = factor(j < 4 ? am.rotor_lag_s : am.servo_lag_s);
+  for (int i = 0; i < kAxisCount; ++i) axis_lag_factor_(i) = factor(am.axis_lag_s(i));
 }
 
 StartState start_state(const ControllerDesign& design, const model::Vec8& q0) {
@@ -168,6 +207,11 @@ void Controller::reset(const model::Vec8& q0) {
   dob_.reset(model::Vec8::Zero(), tau_applied_);
   u_mpc_.setZero();
   for (HildrethWorkspace& w : qp_work_) w.lambda.setZero();
+  u_lagged_ = u0;
+  a_model_.setZero();
+  for (model::Vec6& v : u_line_) v = u0;
+  for (model::Vec8& v : a_line_) v.setZero();
+  line_head_ = 0;
   out_ = ControllerOutput{};
   out_.u = u0;
   out_.u_unclipped = u0;
@@ -199,6 +243,22 @@ const ControllerOutput& Controller::step_from(const ControllerInput& in,
       external != nullptr ? *external : estimator_.update(in.q_measured, tau_applied_);
   const model::Vec8& q = est.q;
   const model::Vec8& qd = est.qd;
+  // docs/control.md §10.2: the estimate is of the state the delayed measurement saw; the state
+  // the new command will meet is that one moved on by the accelerations the last N commands
+  // were modelled to give (exact for piecewise-constant acceleration).
+  const bool predict = actuator_model_ && delay_ > 0;
+  if (predict) {
+    const double ts = p.period_s;
+    q_pred_ = q;
+    qd_pred_ = qd;
+    for (int j = 0; j < delay_; ++j) {
+      const model::Vec8& acc = a_line_[static_cast<std::size_t>((line_head_ + j) % delay_)];
+      q_pred_ += ts * qd_pred_ + (0.5 * ts * ts) * acc;
+      qd_pred_ += ts * acc;
+    }
+  }
+  const model::Vec8& qm = predict ? q_pred_ : q;  // what the MPCs see
+  const model::Vec8& qdm = predict ? qd_pred_ : qd;
 
   // 2. DOb, fed with the force the last (saturated) command produced: anti-windup, and actuator
   //    faults appear in τ̂_dis (the passive fault tolerance).
@@ -281,8 +341,15 @@ const ControllerOutput& Controller::step_from(const ControllerInput& in,
   auto run_axis = [&](int qi, double r, double rd, double rdd) {
     const std::size_t i = static_cast<std::size_t>(qi);
     // x = [u_mpc(t - Ts); q̇̂; q̂] (docs/control.md §2.3), x_s = [q̈_r; q̇_r; q_r] or [0; 0; q_r].
-    Eigen::Vector3d x_err(u_mpc_(qi) - rdd, qd(qi) - rd, q(qi) - r);
-    const AxisSolve s = d.solve_axis(qi, x_err, u_mpc_(qi), lo[i], hi[i], bounded[i], qp_work_[i]);
+    AxisSolve s;
+    if (d.axis(qi).states == 4) {
+      // docs/control.md §10.1: x = [u_mpc(t - Ts); a; q̇; q], a the modelled lagged acceleration.
+      const Eigen::Vector4d x_err(u_mpc_(qi) - rdd, a_model_(qi) - rdd, qdm(qi) - rd, qm(qi) - r);
+      s = d.solve_axis(qi, x_err, u_mpc_(qi), lo[i], hi[i], bounded[i], qp_work_[i]);
+    } else {
+      const Eigen::Vector3d x_err(u_mpc_(qi) - rdd, qdm(qi) - rd, qm(qi) - r);
+      s = d.solve_axis(qi, x_err, u_mpc_(qi), lo[i], hi[i], bounded[i], qp_work_[i]);
+    }
     o.active_constraints += s.qp.active;
     o.qp_iterations += s.qp.sweeps;
     o.constrained_axes += s.qp.sweeps > 0 ? 1 : 0;
@@ -302,8 +369,8 @@ const ControllerOutput& Controller::step_from(const ControllerInput& in,
 
   // 5. eq. (16): the σ references from the position loop's force request.
   const AttitudeReference att =
-      attitude_reference(tau_des(model::kX), tau_des(model::kY), tau_des(model::kZ), q(model::kPsi),
-                         p.attitude_reference);
+      attitude_reference(tau_des(model::kX), tau_des(model::kY), tau_des(model::kZ),
+                         qm(model::kPsi), p.attitude_reference);
 
   // 6. σ loop [θ φ].
   run_axis(model::kTheta, att.theta, 0.0, 0.0);
@@ -315,7 +382,23 @@ const ControllerOutput& Controller::step_from(const ControllerInput& in,
   const bool clipped = (u_cmd - u_alloc).cwiseAbs().maxCoeff() > 0.0;
 
   u_mpc_ = u_new;
-  tau_applied_.noalias() = b * u_cmd;  // nominal B: what the command should produce
+  if (!actuator_model_) {
+    tau_applied_.noalias() = b * u_cmd;  // nominal B: what the command should produce
+  } else {
+    // docs/control.md §10.1: the force the rotors and servos are modelled to give (one nominal
+    // first-order lag each), then delayed by the known loop delay so that the estimator and the
+    // DOb compare it with the measurement it produced.
+    u_lagged_ += (u_cmd - u_lagged_).cwiseProduct(lag_factor_);
+    a_model_ += (u_new - a_model_).cwiseProduct(axis_lag_factor_);
+    model::Vec6 fed = u_lagged_;
+    if (delay_ > 0) {
+      const std::size_t h = static_cast<std::size_t>(line_head_);
+      std::swap(fed, u_line_[h]);  // the lagged command of N steps ago
+      a_line_[h] = a_model_;
+      line_head_ = (line_head_ + 1) % delay_;
+    }
+    tau_applied_.noalias() = b * fed;
+  }
 
   o.t = in.t;
   o.measurement_seq = in.measurement_seq;

@@ -113,6 +113,20 @@ ConstraintSettings parse_constraints(const util::ConfigNode& c) {
   return s;
 }
 
+ActuatorModelSettings parse_actuator_model(const util::ConfigNode& a) {
+  a.only_keys({"rotor_lag_ms", "servo_lag_ms", "attitude_lag_ms", "loop_delay_periods"});
+  ActuatorModelSettings s;
+  s.rotor_lag_s = a.number_in("rotor_lag_ms", 0.0, 1000.0) * 1e-3;
+  s.servo_lag_s = a.number_in("servo_lag_ms", 0.0, 1000.0) * 1e-3;
+  s.attitude_lag_s = a.number_in("attitude_lag_ms", 0.0, 1000.0) * 1e-3;
+  const long n = a.integer("loop_delay_periods");
+  if (n < 0 || n > kMaxLoopDelayPeriods) {
+    a.fail("loop_delay_periods", "must be in [0, " + std::to_string(kMaxLoopDelayPeriods) + "]");
+  }
+  s.loop_delay_periods = static_cast<int>(n);
+  return s;
+}
+
 ControllerProfile parse_profile(const util::ConfigNode& root, const std::string& name) {
   root.only_keys({"profiles"});
   const util::ConfigNode profiles = root.child("profiles");
@@ -123,7 +137,7 @@ ControllerProfile parse_profile(const util::ConfigNode& root, const std::string&
   }
   const util::ConfigNode p = profiles.child(name);
   p.only_keys({"description", "period", "estimator", "feedforward", "attitude_reference", "axes",
-               "constraints"});
+               "constraints", "actuator_model"});
   ControllerProfile out;
   out.name = name;
   out.source = root.file();
@@ -145,6 +159,7 @@ ControllerProfile parse_profile(const util::ConfigNode& root, const std::string&
     out.axes[static_cast<std::size_t>(i)] = parse_axis(axes.child(kAxisNames[i]));
   }
   out.constraints = parse_constraints(p.child("constraints"));
+  if (p.has("actuator_model")) out.actuator_model = parse_actuator_model(p.child("actuator_model"));
   // The KF design and the DOb discretisation need the period; check the sampled Laguerre
   // prediction instants fit in the horizon.
   for (int i = 0; i < kAxisCount; ++i) {
@@ -160,6 +175,21 @@ ControllerProfile parse_profile(const util::ConfigNode& root, const std::string&
 }
 
 }  // namespace
+
+double ActuatorModelSettings::axis_lag_s(int q_index) const {
+  switch (q_index) {
+    case model::kZ:
+    case model::kPsi:
+    case model::kTheta:
+    case model::kPhi:
+      return rotor_lag_s;
+    case model::kTheta1:
+    case model::kTheta2:
+      return servo_lag_s;
+    default:
+      return attitude_lag_s;
+  }
+}
 
 const char* axis_name(int q_index) {
   if (q_index < 0 || q_index >= kAxisCount) return "?";

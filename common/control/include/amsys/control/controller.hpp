@@ -82,7 +82,19 @@ struct AxisMpc {
   using RowSquare = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, 0, kMaxRows, kMaxRows>;
   using RowGain = Eigen::Matrix<double, Eigen::Dynamic, 3, 0, kMaxRows, 3>;
 
-  LaguerreMpcDesign design;
+  using EtaGain4 = Eigen::Matrix<double, Eigen::Dynamic, 4, 0, kMaxLaguerreTerms, 4>;
+  using RowGain4 = Eigen::Matrix<double, Eigen::Dynamic, 4, 0, kMaxRows, 4>;
+
+  LaguerreMpcDesign design;  // the 3-state design of eq. (14)
+  // With an actuator lag (lag_s > 0, docs/control.md §10.1): the 4-state design
+  // x = [u_mpc; a; q̇; q] is the one used, and k_mpc4, eta_gain4, rows_gain4 hold its gains
+  // (l0, omega_inv, rows, h are the same Laguerre network's).
+  double lag_s = 0.0;
+  int states = 3;
+  LaggedMpcDesign lagged;
+  Eigen::RowVector4d k_mpc4 = Eigen::RowVector4d::Zero();
+  EtaGain4 eta_gain4;
+  RowGain4 rows_gain4;
   Eigen::RowVector3d k_mpc = Eigen::RowVector3d::Zero();
   EtaVector l0;
   EtaMatrix omega_inv;
@@ -94,7 +106,8 @@ struct AxisMpc {
   RowGain rows_gain;  // rows η0 = rows_gain x̃
 
   AxisMpc() = default;
-  AxisMpc(const LaguerreParams& params, double period_s, const ConstraintSettings& constraints);
+  AxisMpc(const LaguerreParams& params, double period_s, const ConstraintSettings& constraints,
+          double lag_s = 0.0);
 };
 
 struct AxisSolve {
@@ -122,6 +135,9 @@ class ControllerDesign {
   // u_mpc (bounded = false: unconstrained).
   AxisSolve solve_axis(int q_index, const Eigen::Vector3d& x_err, double u_prev, double lo,
                        double hi, bool bounded, HildrethWorkspace& work) const;
+  // The same for an axis with the 4-state design, x̃ = [u_mpc; a; q̇; q] - x_s.
+  AxisSolve solve_axis(int q_index, const Eigen::Vector4d& x_err, double u_prev, double lo,
+                       double hi, bool bounded, HildrethWorkspace& work) const;
 
  private:
   ControllerProfile profile_;
@@ -130,6 +146,11 @@ class ControllerDesign {
   estimation::EstimatorConfig estimator_;
   model::Vec8 rigid_inertia_ = model::Vec8::Ones();
   HildrethOptions qp_options_;
+
+  template <class XErr, class K, class EtaGain, class RowGain>
+  AxisSolve solve(const AxisMpc& a, const XErr& x_err, const K& k, const EtaGain& eta_gain,
+                  const RowGain& rows_gain, double u_prev, double lo, double hi, bool bounded,
+                  HildrethWorkspace& work) const;
 };
 
 // Estimator configuration a profile implies for this vehicle (the estimator service uses it so
@@ -178,6 +199,19 @@ class Controller {
   model::Vec8 u_mpc_ = model::Vec8::Zero();            // u_mpc of the last step (MPC state)
   model::Vec8 tau_applied_ = model::Vec8::Zero();      // nominal B(q̂) u_applied of the last step
   std::array<HildrethWorkspace, kAxisCount> qp_work_;  // per axis: warm-started multipliers
+  // The actuator model of the profile (docs/control.md §10; unused when it has none): the
+  // lagged command per actuator, its delay line, the modelled acceleration per axis and its line.
+  bool actuator_model_ = false;
+  int delay_ = 0;
+  int line_head_ = 0;
+  model::Vec6 lag_factor_ = model::Vec6::Ones();       // 1 - e^{-Ts/T} per actuator
+  model::Vec8 axis_lag_factor_ = model::Vec8::Ones();  // the same per axis
+  model::Vec6 u_lagged_ = model::Vec6::Zero();
+  model::Vec8 a_model_ = model::Vec8::Zero();
+  std::array<model::Vec6, kMaxLoopDelayPeriods> u_line_{};
+  std::array<model::Vec8, kMaxLoopDelayPeriods> a_line_{};
+  model::Vec8 q_pred_ = model::Vec8::Zero();
+  model::Vec8 qd_pred_ = model::Vec8::Zero();
   ControllerOutput out_;
   bool initialized_ = false;
 };

@@ -9,7 +9,7 @@
 #include "amsys/model/types.hpp"
 
 // Controller profiles: every tuning value of the DOb + Laguerre MPC controller, loaded from
-// deploy/config/controller.yaml (profiles `paper`, `paper-stable`, `tuned`).
+// deploy/config/controller.yaml (profiles `paper`, `paper-stable`, `tuned`, `robust`).
 namespace amsys::control {
 
 inline constexpr const char* kDefaultProfile = "tuned";
@@ -54,6 +54,27 @@ struct ConstraintSettings {
   double tolerance = 1e-10;     // Hildreth ‖Δλ‖²
 };
 
+// What the controller is told of its actuators and loop (docs/control.md §10): one nominal
+// first-order time constant for the rotors' thrust and one for the servos (the plant of
+// docs/model.md §16.1 may have other ones, and spin-up and braking apart), and the known loop
+// delay (sensor + command) in periods. Absent from a profile: all zero, and the controller is
+// the one of §1 exactly.
+inline constexpr int kMaxLoopDelayPeriods = 32;
+struct ActuatorModelSettings {
+  double rotor_lag_s = 0.0;
+  double servo_lag_s = 0.0;
+  // x, y act through the attitude loop: its response, taken as a first-order lag, in their
+  // design model (0: the model of eq. 14).
+  double attitude_lag_s = 0.0;
+  int loop_delay_periods = 0;
+  bool any() const {
+    return rotor_lag_s > 0.0 || servo_lag_s > 0.0 || attitude_lag_s > 0.0 || loop_delay_periods > 0;
+  }
+  // The time constant of an axis's actuator: the rotors' on z, ψ, θ, φ, the servos' on θ1, θ2,
+  // the attitude loop's on x, y.
+  double axis_lag_s(int q_index) const;
+};
+
 struct ControllerProfile {
   std::string name;
   std::string description;
@@ -64,6 +85,7 @@ struct ControllerProfile {
   bool feedforward = false;  // x_s = [q̈_r; q̇_r; q_r] (docs/control.md §2.3) instead of [0; 0; q_r]
   AttitudeReferenceMode attitude_reference = AttitudeReferenceMode::kSmallAngle;
   ConstraintSettings constraints;
+  ActuatorModelSettings actuator_model;  // optional key `actuator_model`
 };
 
 // Loads profile `name` from a controller file. Throws amsys::ConfigError naming file and key:
