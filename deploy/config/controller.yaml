@@ -260,3 +260,93 @@ profiles:
       tilt_limit: 0.35         # rad; keeps the eq. (16) small-angle reference in its valid range
       max_sweeps: 80           # Hildreth sweeps
       tolerance: 1.0e-8        # Hildreth stop: |d lambda|^2 <= tol max(1, |lambda|^2); 1e-10 doubled the constrained step cost with identical closed-loop results
+  robust:
+    description: "tuned's architecture told of the rotor lag and the loop delay: lag in the MPC design model and the DOb's force, delay predicted; gains set by the margins of amsys-design (docs/control.md §10)"
+    period: 0.001            # s; as paper
+    estimator:
+      type: kf                 # as tuned; fed with the modelled (lagged, delayed) force (docs/control.md §10.1)
+      accel_noise: [0, 0, 0, 0, 0, 0, 0, 0]          # as tuned
+      disturbance_noise: [4, 4, 4, 4, 30, 30, 100, 100]   # as tuned
+      measurement_std: [5.0e-3, 5.0e-3, 5.0e-3, 5.0e-3, 5.0e-3, 5.0e-3, 5.0e-3, 5.0e-3]   # paper noise std
+      measurement_bias: [1.0e-3, 1.0e-3, 1.0e-3, 1.0e-3, 1.0e-3, 1.0e-3, 1.0e-3, 1.0e-3]   # paper noise mean, removed as a calibrated offset
+    feedforward: true        # as tuned
+    attitude_reference: small_angle   # as tuned
+    actuator_model:            # what the controller is told (docs/control.md §10)
+      rotor_lag_ms: 45         # one nominal rotor time constant, between the 25 ms spin-up and 50 ms braking it is built for; 37.5 (the mean) left 15-20 deg less phase on z and theta with the plant's braking lag
+      servo_lag_ms: 0          # the servos are taken as fast
+      attitude_lag_ms: 100     # x, y: the closed attitude loop as a 100 ms lag in their design model; x-theta cascade phase margin 29 deg (amsys-design, cascade_outer_margins_with_actuator)
+      loop_delay_periods: 5    # sensor + command delay the estimate is predicted over and the DOb's force is delayed by
+    axes:
+      x:
+        mn:      1.2     # Table 1 Mn_zeta(1), kg
+        dob:     2.4     # Table 1 P_zeta(1), rad/s
+        pole:    16      # alpha + 2 beta
+        terms:   6       # Table 1 b
+        horizon: 70      # Table 1 Tp, s
+        alpha:   10      # Table 1 alpha_mpc_zeta, 1/s
+        beta:    3       # CHANGED from tuned's 2: with the attitude lag in the design model the cascade keeps 29 deg; faster recovery after the faults
+      y:
+        mn:      1.2     # Table 1 Mn_zeta(2), kg
+        dob:     2.4     # Table 1 P_zeta(2), rad/s
+        pole:    16      # alpha + 2 beta
+        terms:   6       # Table 1 b
+        horizon: 70      # Table 1 Tp, s
+        alpha:   10      # Table 1 alpha_mpc_zeta, 1/s
+        beta:    3       # as x
+      z:
+        mn:      1.2     # CHANGED from 2: the true mass; with Mn = 2 and the lag model the loop kept 19 deg without plant lag
+        dob:     50      # CHANGED from 14.5: the rotor-3 fault dropped z by 26 mm with 14.5 (with Mn = M the DOb can be fast: 66 deg, 22 with lag and delay)
+        pole:    22      # alpha + 2 beta
+        terms:   6       # Table 1 b
+        horizon: 70      # Table 1 Tp, s
+        alpha:   10      # Table 1 alpha_mpc_zeta, 1/s
+        beta:    6       # CHANGED from 5: faster return after the rotor faults
+      psi:
+        mn:      0.02    # CHANGED from 0.5: the true yaw inertia; Mn = 0.5 (25x M) left no phase with the lag (amsys-design)
+        dob:     20      # CHANGED from 0.695: with Mn = M the DOb can be fast
+        pole:    14      # alpha + 2 beta
+        terms:   6       # Table 1 b
+        horizon: 70      # Table 1 Tp, s
+        alpha:   10      # Table 1 alpha_mpc_zeta, 1/s
+        beta:    2       # CHANGED from 5: 42 deg of phase with lag and delay
+      theta:
+        mn:      0.016   # as tuned: about the true roll/pitch inertia
+        dob:     250     # CHANGED from 60: the lag model slows the rejection of a rotor fault; a faster DOb wins it back (30 deg with lag and delay, 36 without)
+        pole:    45      # alpha + 2 beta
+        terms:   6       # Table 1 b
+        horizon: 70      # Table 1 Tp, s
+        alpha:   15      # Table 1 alpha_mpc_sigma, 1/s
+        beta:    15      # CHANGED from 10: the 4-state design with beta 10 let the rotor-3 fault tilt the body by 0.05 rad
+      phi:
+        mn:      0.016   # as theta
+        dob:     250     # as theta
+        pole:    45      # as theta
+        terms:   6       # Table 1 b
+        horizon: 70      # Table 1 Tp, s
+        alpha:   15      # Table 1 alpha_mpc_sigma, 1/s
+        beta:    15      # as theta
+      theta1:
+        mn:      0.003   # CHANGED from 0.005: near the link's own inertia (0.0028), so the DOb loop crosses over at 50-60 rad/s instead of 176 (delay margin 11 ms with the delay modelled)
+        dob:     100     # as tuned
+        pole:    30      # as tuned
+        terms:   6       # Table 1 b
+        horizon: 70      # Table 1 Tp, s
+        alpha:   10      # Table 1 alpha_mpc_zeta, 1/s
+        beta:    10      # as tuned
+      theta2:
+        mn:      0.0012  # CHANGED from 0.005: near the link's own inertia (0.0010); with 0.005 the loop crossed over at 494 rad/s (delay margin 3.1 ms)
+        dob:     100     # as tuned
+        pole:    30      # as tuned
+        terms:   6       # Table 1 b
+        horizon: 70      # Table 1 Tp, s
+        alpha:   10      # Table 1 alpha_mpc_zeta, 1/s
+        beta:    10      # as tuned
+    constraints:
+      enabled: true            # as tuned
+      u_min: [0, 0, 0, 0, -0.7, -0.4]   # Table 1 u_min (N, N m)
+      u_max: [6, 6, 6, 6, 0.7, 0.4]     # Table 1 u_max (N, N m)
+      instants: [0, 0.01, 0.03]   # s; as tuned
+      rotor_share: [0.4, 0.2, 0.2, 0.2] # as tuned
+      tilt_limit: 0.35         # rad; as tuned
+      max_sweeps: 80           # Hildreth sweeps
+      tolerance: 1.0e-8        # as tuned

@@ -68,3 +68,11 @@ if(TARGET amsys-envelope)
 endif()
 amsys_add_gtest(test_control_margins LABEL control SOURCES test_control_margins.cpp
   LIBS amsys_control TIMEOUT 60)
+
+# The robust profile: lag and delay in the design (docs/control.md §10), its closed loop under
+# rotor lag and loop delay, and the margins with a lag and a delay.
+if(TARGET amsys_sim)
+  amsys_add_gtest(test_control_robust LABEL control SOURCES test_control_robust.cpp
+    LIBS amsys_sim TIMEOUT 120)
+  target_compile_definitions(test_control_robust PRIVATE AMSYS_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+endif()

@@ -13,7 +13,7 @@ using amsys::test::g_counting;
 using namespace amsys;
 
 TEST(NoAllocation, ControllerStepDoesNotAllocateConstrainedOrNot) {
-  for (const char* name : {"tuned", "paper"}) {
+  for (const char* name : {"tuned", "paper", "robust"}) {
     const control::ControllerProfile p =
         control::load_controller_profile(AMSYS_CONTROLLER_YAML, name);
     control::Controller ctl(p, model::default_vehicle_params());
