@@ -307,7 +307,7 @@ TEST(ControllerProfiles, BadFilesAreRefusedWithTheKeyNamed) {
   // Unknown profile.
   EXPECT_NE(error_of(text, "fast")
                 .find("key 'profiles.fast': no such profile (known: paper, "
-                      "paper-stable, tuned)"),
+                      "paper-stable, tuned, robust)"),
             std::string::npos)
       << error_of(text, "fast");
   EXPECT_THROW(load_controller_profile("/nonexistent/controller.yaml", "tuned"), ConfigError);

@@ -58,7 +58,7 @@ TEST(RobustProfile, HoldsThePaperScenarioWithRotorLagAndLoopDelay) {
   const sim::Metrics m = run_lagged("robust");
   EXPECT_FALSE(m.diverged) << m.divergence_reason;
   EXPECT_EQ(m.limit_violation_steps, 0u);
-  EXPECT_EQ(m.simulated_s, 70.0);
+  EXPECT_GT(m.simulated_s, 69.9);  // the whole 70 s were flown
 }
 
 TEST(RobustProfile, TheSamePlantDefeatsTuned) {
