@@ -326,21 +326,21 @@ profiles:
         alpha:   15      # Table 1 alpha_mpc_sigma, 1/s
         beta:    15      # as theta
       theta1:
-        mn:      0.003   # CHANGED from 0.005: near the link's own inertia (0.0028), so the DOb loop crosses over at 50-60 rad/s instead of 176 (delay margin 11 ms with the delay modelled)
+        mn:      0.003   # CHANGED from 0.005: near the link's own inertia (0.0028), so the DOb loop crosses over at 54 rad/s instead of 176 (delay margin 13 ms with lag and delay, amsys-design)
         dob:     100     # as tuned
-        pole:    30      # as tuned
+        pole:    18      # alpha + 2 beta
         terms:   6       # Table 1 b
         horizon: 70      # Table 1 Tp, s
         alpha:   10      # Table 1 alpha_mpc_zeta, 1/s
-        beta:    10      # as tuned
+        beta:    4       # CHANGED from 10: with beta 10 the arm kept swinging 20-40 mrad with the body after the rotor faults under the lag (recovery 8.9 s on seed 2, never on inertia-plus-30); 4 recovers in < 1.5 s
       theta2:
         mn:      0.0012  # CHANGED from 0.005: near the link's own inertia (0.0010); with 0.005 the loop crossed over at 494 rad/s (delay margin 3.1 ms)
         dob:     100     # as tuned
-        pole:    30      # as tuned
+        pole:    18      # alpha + 2 beta
         terms:   6       # Table 1 b
         horizon: 70      # Table 1 Tp, s
         alpha:   10      # Table 1 alpha_mpc_zeta, 1/s
-        beta:    10      # as tuned
+        beta:    4       # CHANGED from 10: with beta 10 the arm kept swinging 20-40 mrad with the body after the rotor faults under the lag (recovery 8.9 s on seed 2, never on inertia-plus-30); 4 recovers in < 1.5 s
     constraints:
       enabled: true            # as tuned
       u_min: [0, 0, 0, 0, -0.7, -0.4]   # Table 1 u_min (N, N m)
