@@ -225,9 +225,19 @@ bool descended_and_came_back(const std::vector<int>& seen) {
 }
 
 // The supervisor reported the service lost (2) and, last, ok again (0).
+// Lost (2), and ok (0) at some time after it. Not "ok as the last state": under load the
+// supervisor can report a few missed deadlines (degraded) at any time afterwards, which says
+// nothing of the return.
+std::string health_states(const std::vector<Change>& h) {
+  std::string out;
+  for (const Change& c : h) out += std::to_string(c.state) + " ";
+  return out;
+}
+
 bool reported_lost_then_ok(const std::vector<Change>& h) {
-  const bool lost = std::any_of(h.begin(), h.end(), [](const Change& c) { return c.state == 2; });
-  return lost && !h.empty() && h.back().state == 0;
+  const auto lost = std::find_if(h.begin(), h.end(), [](const Change& c) { return c.state == 2; });
+  return lost != h.end() &&
+         std::any_of(lost, h.end(), [](const Change& c) { return c.state == 0; });
 }
 
 // The run to its end: the supervisor exits at the scenario's end, then everything stops.
@@ -281,7 +291,8 @@ TEST_P(LoopServiceStopped, For200msHoldThenSafeDescentThenResumeBackWithinACenti
   EXPECT_LT(r.last_above_s, stopped_at + 2.0) << "peak " << r.peak_m;
   EXPECT_LT(r.peak_m, 0.1);
   // The supervisor saw the silence (100 ms without a sample: lost) and the return.
-  EXPECT_TRUE(reported_lost_then_ok(lost)) << "the supervisor on the stopped " << service;
+  EXPECT_TRUE(reported_lost_then_ok(lost))
+      << "the supervisor on the stopped " << service << ": " << health_states(lost);
 }
 
 INSTANTIATE_TEST_SUITE_P(Reliability, LoopServiceStopped,
@@ -359,7 +370,7 @@ TEST(Reliability, ControllerKilledAndRestartedOneSecondLaterStartsBumpless) {
   EXPECT_LT(f.max_tilt, 0.2);
   EXPECT_LT(r.last_above_s, killed_at + 4.0) << "peak " << r.peak_m;
   // The supervisor: lost, then ok again.
-  EXPECT_TRUE(reported_lost_then_ok(health));
+  EXPECT_TRUE(reported_lost_then_ok(health)) << health_states(health);
   const auto lost =
       std::find_if(health.begin(), health.end(), [](const Change& c) { return c.state == 2; });
   if (lost != health.end()) {
