@@ -153,9 +153,13 @@ def cmd_realtime(a):
           f"limit violations {m['limit_violation_steps']}")
     check(periods > 1000, f"the run recorded {periods} periods")
     check(0 <= plant_missed < limit, f"plant missed {plant_missed} command deadlines < {limit:.0f}")
+    # The supervisor's counts are its view from outside the loop (a sample late there was in time
+    # for the loop): twice the plant's bound, as in the one-host realtime test (docs/reliability.md,
+    # "The whole suite, again and under a CPU hog").
+    sup_limit = 2 * limit
     for sid in (0, 1, 3):
-        check(sup_missed.get(sid, 0) < limit,
-              f"supervisor: {NAMES[sid]} missed {sup_missed.get(sid, 0)} < {limit:.0f}")
+        check(sup_missed.get(sid, 0) < sup_limit,
+              f"supervisor: {NAMES[sid]} missed {sup_missed.get(sid, 0)} < {sup_limit:.0f}")
     for sid in range(5):
         check(sid in first_ok, f"{NAMES[sid]} reported ok")
         check(lost_after.get(sid, 0) == 0,
