@@ -44,8 +44,8 @@ struct PlantPort {
 
 struct PlantLoopOptions {
   bool lockstep = false;
-  std::uint64_t steps = 0;  // 0: until stop is requested
-  std::uint64_t ack_every = 512;
+  std::uint64_t steps = 0;         // 0: until stop is requested
+  std::uint64_t ack_every = 3584;  // amsys-plant gives transport::kLockstepAckEvery
   std::chrono::milliseconds resend_after{200};
   std::chrono::milliseconds give_up{10000};
   std::chrono::seconds ack_timeout{5};

@@ -79,9 +79,12 @@ inline constexpr int kControlDeadlinePeriods = 3;
 // unacknowledged). The writers ask for acknowledgments every kLockstepHeartbeatPeriod, so such a
 // wait is short: Fast DDS per writer, Cyclone DDS for the whole participant (its heartbeat
 // interval is a domain setting; 100 ms by default, which made each wait about 150 ms and three
-// quarters of a lockstep run's wall time).
-inline constexpr int kLockstepAckEvery = 512;
-inline constexpr int kLockstepHistoryDepth = 1024;
+// quarters of a lockstep run's wall time). Each wait still takes a heartbeat period or two, so
+// the waits are few: a deep history (4096 samples of each recorded topic, a few MB per process)
+// lets the plant wait only every 3584 steps, 20 times in a 70 s run at 1 kHz instead of 137
+// (docs/benchmarks.md, "Lockstep over DDS").
+inline constexpr int kLockstepAckEvery = 3584;
+inline constexpr int kLockstepHistoryDepth = 4096;
 inline constexpr std::chrono::milliseconds kLockstepHeartbeatPeriod{5};
 static_assert(kLockstepAckEvery < kLockstepHistoryDepth);
 // Liveliness lease of every writer: a killed service is noticed within this time.
