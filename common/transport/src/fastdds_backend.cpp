@@ -28,6 +28,7 @@
 #include <map>
 #include <mutex>
 #include <sstream>
+#include <utility>
 
 #include "amsys/transport/rtps_guard.hpp"
 #include "amsys/transport/security.hpp"
@@ -63,14 +64,28 @@ struct FastType {
   fdds::TopicDataType* (*make_type)();
 };
 
-// Logs a sample dropped because it did not deserialize: the first one, then at most every 5 s.
+// Counts what is dropped and says when to log it: the first one, then at most every 5 s (one
+// thread wins each 5 s).
+class ThrottledCount {
+ public:
+  // The count with this drop, and whether to log it now.
+  std::pair<std::uint64_t, bool> add(std::int64_t now_ns) {
+    const std::uint64_t n = count_.fetch_add(1) + 1;
+    std::int64_t last = last_ns_.load();
+    const bool log = (n == 1 || now_ns - last >= 5'000'000'000) &&
+                     last_ns_.compare_exchange_strong(last, now_ns);
+    return {n, log};
+  }
+
+ private:
+  std::atomic<std::uint64_t> count_{0};
+  std::atomic<std::int64_t> last_ns_{0};
+};
+
+// Logs a sample dropped because it did not deserialize.
 void note_undecodable(const char* type, const char* what) {
-  static std::atomic<std::uint64_t> count{0};
-  static std::atomic<std::int64_t> last_ns{0};
-  const std::uint64_t n = count.fetch_add(1) + 1;
-  const std::int64_t now = util::monotonic_ns();
-  std::int64_t last = last_ns.load();
-  if ((n == 1 || now - last >= 5'000'000'000) && last_ns.compare_exchange_strong(last, now)) {
+  static ThrottledCount undecodable;
+  if (const auto [n, log] = undecodable.add(util::monotonic_ns()); log) {
     spdlog::warn("fastdds: dropped a {} sample that does not deserialize ({}); {} so far", type,
                  what, n);
   }
@@ -256,10 +271,7 @@ class GuardedUdpTransport final : public ftr::ChainingTransport {
       next->OnDataReceived(buffer, size, local, remote);
       return;
     }
-    const std::uint64_t n = dropped_.fetch_add(1) + 1;
-    std::int64_t last = last_note_ns_.load();
-    if ((n == 1 || now - last >= 5'000'000'000) &&
-        last_note_ns_.compare_exchange_strong(last, now)) {
+    if (const auto [n, log] = dropped_.add(now); log) {
       spdlog::warn("fastdds: dropped a malformed datagram from {} ({}); {} so far",
                    rtps::IPLocator::ip_to_string(remote) + ":" + std::to_string(remote.port),
                    why == "gap"        ? "a GAP of more than 2^20 samples, which would keep the "
@@ -275,8 +287,7 @@ class GuardedUdpTransport final : public ftr::ChainingTransport {
  private:
   GuardedUdpDescriptor descriptor_;
   SequenceGuard sequences_;
-  std::atomic<std::uint64_t> dropped_{0};
-  std::atomic<std::int64_t> last_note_ns_{0};
+  ThrottledCount dropped_;
 };
 
 ftr::TransportInterface* GuardedUdpDescriptor::create_transport() const {

@@ -37,6 +37,24 @@ bool within_jump(std::int64_t a, std::int64_t b) {
   return static_cast<__int128>(b) - a <= kMaxSequenceJump;
 }
 
+// A submessage header (id, flags, octetsToNextHeader) at `pos`; the caller has checked that its
+// four bytes are there.
+struct Submessage {
+  std::uint8_t id;
+  bool little;  // the endianness flag
+  std::size_t length;
+  // A zero length means "to the end of the message" for every submessage but PAD and INFO_TS.
+  bool to_the_end() const { return length == 0 && id != kPad && id != kInfoTs; }
+};
+
+Submessage submessage_at(const std::uint8_t* data, std::size_t pos) {
+  const bool little = (data[pos + 1] & 0x01) != 0;
+  const std::size_t length = little
+                                 ? static_cast<std::size_t>(data[pos + 2] | (data[pos + 3] << 8))
+                                 : static_cast<std::size_t>((data[pos + 2] << 8) | data[pos + 3]);
+  return {data[pos], little, length};
+}
+
 std::int64_t less_one(std::int64_t sn) {
   return sn > std::numeric_limits<std::int64_t>::min() ? sn - 1 : sn;
 }
@@ -46,11 +64,8 @@ std::int64_t less_one(std::int64_t sn) {
 std::string_view walk(const std::uint8_t* data, std::size_t size, bool aligned, bool eprosima) {
   std::size_t pos = kHeaderSize;
   while (pos + 4 <= size) {
-    const std::uint8_t id = data[pos];
-    const bool little = (data[pos + 1] & 0x01) != 0;
-    const std::size_t length = little
-                                   ? static_cast<std::size_t>(data[pos + 2] | (data[pos + 3] << 8))
-                                   : static_cast<std::size_t>((data[pos + 2] << 8) | data[pos + 3]);
+    const Submessage sub = submessage_at(data, pos);
+    const auto [id, little, length] = sub;
     pos += 4;
     if (eprosima && id == kStatistics) {
       if (length == kFastddsStatisticsDataSize && pos + length == size) return {};
@@ -62,9 +77,9 @@ std::string_view walk(const std::uint8_t* data, std::size_t size, bool aligned, 
       const std::int64_t base = sequence_number(data + pos + 16, little);
       if (base > start && (start < 0 || base - start > kMaxGapRange)) return "gap";
     }
-    // A zero length means "to the end" for all but PAD and INFO_TS; one receiver stops there,
-    // another reads on from here: reading on reaches the positions of both.
-    if (length == 0 && id != kPad && id != kInfoTs) continue;
+    // "To the end": one receiver stops there, another reads on from here; reading on reaches
+    // the positions of both.
+    if (sub.to_the_end()) continue;
     pos += aligned ? (length + 3) & ~std::size_t{3} : length;
   }
   return {};
@@ -133,13 +148,10 @@ bool SequenceGuard::refuses(const std::uint8_t* data, std::size_t size, std::int
   std::size_t n = 0;
   std::size_t pos = kHeaderSize;
   while (pos + 4 <= size && n + 2 <= said.size()) {
-    const std::uint8_t id = data[pos];
-    const bool little = (data[pos + 1] & 0x01) != 0;
-    const std::size_t length = little
-                                   ? static_cast<std::size_t>(data[pos + 2] | (data[pos + 3] << 8))
-                                   : static_cast<std::size_t>((data[pos + 2] << 8) | data[pos + 3]);
+    const Submessage sub = submessage_at(data, pos);
+    const auto [id, little, length] = sub;
     pos += 4;
-    const std::size_t end = length == 0 && id != kPad && id != kInfoTs ? size : pos + length;
+    const std::size_t end = sub.to_the_end() ? size : pos + length;
     if (end > size) break;  // Fast DDS stops here too
     if (id == kInfoSrc && end - pos >= 20) std::memcpy(key.data(), data + pos + 8, 12);
     auto writer = [&](std::size_t at) {
