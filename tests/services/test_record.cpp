@@ -415,6 +415,31 @@ TEST(SimLayout, ASampleAfterItsStepIsARepeatOrLate) {
   EXPECT_EQ(n.to_json()["late_samples"], 1);
 }
 
+// The wall time in metrics.json is the stepping loop's (first to last truth received), not the
+// recorder's whole run, which in lockstep includes the wait for every writer and the start
+// barrier.
+TEST(SimLayout, WallTimeIsFromTheFirstToTheLastTruth) {
+  const fs::path d = fresh_dir("record_wall");
+  record::SimLayoutOptions o;
+  o.dir = d.string();
+  o.decimation = 1;
+  o.scenario = small_scenario();
+  record::SimLayoutWriter w(o);
+  constexpr std::uint64_t kN = 100;
+  for (std::uint64_t k = 0; k < kN; ++k) {
+    if (k == kN / 2) std::this_thread::sleep_for(std::chrono::milliseconds(30));
+    feed_step(w, k, {});
+  }
+  w.finish({}, 1000.0);  // the recorder's whole run: not what the loop took
+  std::ifstream metrics(d / "metrics.json");
+  const nlohmann::json m = nlohmann::json::parse(metrics);
+  const double wall = m["wall_time_s"];
+  EXPECT_GE(wall, 0.030);
+  EXPECT_LT(wall, 100.0);
+  EXPECT_NEAR(m["real_time_factor"].get<double>(),
+              m["steps"].get<double>() * m["period_s"].get<double>() / wall, 1e-9);
+}
+
 TEST(SimLayout, AmsysReportReadsTheRecordedFolder) {
   const fs::path d = recorded_folder();
   const auto r = test::run(test::bin("amsys-report") + " " + d.string());

@@ -7,6 +7,7 @@
 #include "amsys/planning/kinematics.hpp"
 #include "amsys/runtime/convert.hpp"
 #include "amsys/runtime/planner_node.hpp"
+#include "amsys/util/system.hpp"
 #include "amsys/util/time.hpp"
 
 namespace amsys::record {
@@ -132,6 +133,8 @@ SimLayoutWriter::Slot* SimLayoutWriter::slot_for(std::uint64_t seq, bool Slot::*
 void SimLayoutWriter::on(const msg::Truth& m) {
   std::lock_guard lock(mutex_);
   if (finished_) return;
+  last_truth_ns_ = util::monotonic_ns();
+  if (first_truth_ns_ < 0) first_truth_ns_ = last_truth_ns_;
   if (Slot* s = slot_for(m.seq, &Slot::has_truth)) {
     s->truth = m;
     s->has_truth = true;
@@ -333,7 +336,9 @@ void SimLayoutWriter::finish(nlohmann::json run, double wall_time_s) {
   drain(true);
   files_->close();
   if (metrics_) {
-    const sim::Metrics m = metrics_->finish(wall_time_s);
+    const bool stepped = last_truth_ns_ > first_truth_ns_ && first_truth_ns_ >= 0;
+    const sim::Metrics m = metrics_->finish(
+        stepped ? 1e-9 * static_cast<double>(last_truth_ns_ - first_truth_ns_) : wall_time_s);
     run["recorder"] = counts_.to_json();
     sim::write_metrics_json(options_.dir, m, run);
   }

@@ -104,7 +104,9 @@ class SimLayoutWriter {
   void on(const msg::TrajectorySegment& m);
 
   // Stops taking samples, writes every pending step, closes the files and, with a scenario,
-  // writes metrics.json with `run` as its "run" entry (plus these counts). Idempotent.
+  // writes metrics.json with `run` as its "run" entry (plus these counts). Idempotent. The wall
+  // time in metrics.json (and its real_time_factor) is that of the stepping loop: from the first
+  // truth sample received to the last; `wall_time_s` only when fewer than two came.
   void finish(nlohmann::json run, double wall_time_s);
 
   SimLayoutCounts counts() const;
@@ -144,6 +146,8 @@ class SimLayoutWriter {
   SimLayoutOptions options_;
   mutable std::mutex mutex_;
   bool finished_ = false;
+  std::int64_t first_truth_ns_ = -1;  // monotonic clock at the first and last truth received
+  std::int64_t last_truth_ns_ = -1;
   std::vector<Slot> slots_;
   std::optional<std::uint64_t> next_;  // next step to write
   std::uint64_t newest_ = 0;           // highest step any part has been seen for
