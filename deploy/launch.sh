@@ -205,8 +205,10 @@ start() {  # NAME CORE COMMAND...
 
 # A service on an ssh host: its run folder there is /tmp/amsys-RUN-NAME, with the scenario
 # (and, without remote_bin, the executable) copied in; the service's output goes to NAME.log
-# there and is streamed back through ssh; its pid is in NAME.pid there, for stop_remote.
-declare -A remote_dir=()
+# there and is streamed back through ssh; its pid is in NAME.pid there, for stop_remote. A file
+# the service is told to write into DIR (the plant's latency.json) is written into that folder
+# and brought back into DIR with the log.
+declare -A remote_dir=() remote_files=()
 start_ssh() {  # NAME COMMAND...
   local name="$1" v="${1//-/_}" i word quoted=""
   shift
@@ -222,6 +224,10 @@ start_ssh() {  # NAME COMMAND...
   for ((i = 0; i < ${#cmd[@]}; i++)); do
     word="${cmd[i]}"
     [[ $word == "$scenario" ]] && word="$dir/$(basename "$scenario")"
+    if [[ $word == "$out"/* ]]; then
+      remote_files[$name]+="${word#"$out"/} "
+      word="$dir/${word#"$out"/}"
+    fi
     if [[ $word == "$(exe_path "${!exe}")" ]]; then
       if [[ -n ${!rbin} ]]; then word="${!rbin}/$(basename "${!exe}")"; else word="$dir/$(basename "${!exe}")"; fi
     fi
@@ -243,11 +249,18 @@ signal() {  # SIGNAL NAME: to the process, or over ssh to the remote service
   fi
 }
 
-fetch_remote_logs() {  # the remote services' own logs into DIR/logs/NAME.remote.log
-  local n target
+fetch_remote_logs() {  # the remote services' own logs into DIR/logs/NAME.remote.log, their files
+  local n target f
   for n in "${!remote_dir[@]}"; do
     target="svc_${n//-/_}_ssh"
     scp_cmd "$n"
+    for f in ${remote_files[$n]:-}; do
+      if "${scp_base[@]}" "${!target}:${remote_dir[$n]}/$f" "$out/$f" </dev/null 2>/dev/null; then
+        say "$n: $f from ${!target} in $out/$f"
+      else
+        say "$n: could not bring back ${!target}:${remote_dir[$n]}/$f"
+      fi
+    done
     if "${scp_base[@]}" "${!target}:${remote_dir[$n]}/$n.log" "$out/logs/$n.remote.log" </dev/null; then
       say "$n: log from ${!target} in $out/logs/$n.remote.log"
       ssh_cmd "$n"

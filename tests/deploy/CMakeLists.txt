@@ -23,4 +23,4 @@ amsys_add_deploy_test(Deploy.TwoHostRealtime20s two_host_realtime.sh SERIAL TIME
 amsys_add_deploy_test(Deploy.LinkCut300msFailsafeReportRecovery link_cut.sh SERIAL TIMEOUT 150 COST 40)
 amsys_add_deploy_test(Deploy.Loss5PercentNoSafeDescent loss.sh SERIAL TIMEOUT 120 COST 30)
 amsys_add_deploy_test(Deploy.UnicastDiscoveryWithoutMulticast unicast.sh TIMEOUT 150 COST 30)
-amsys_add_deploy_test(Deploy.SshControllerBehindRealSshd ssh.sh TIMEOUT 120 COST 20)
+amsys_add_deploy_test(Deploy.SshPlantAndControllerBehindRealSshd ssh.sh TIMEOUT 120 COST 20)

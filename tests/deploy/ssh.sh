@@ -1,9 +1,10 @@
 #!/usr/bin/env bash
-# A deployment with the controller behind a real OpenSSH server: sshd runs inside the bench's
-# ground namespace, listening on its veth address only (port 2222), with a host key and an
-# authorized key generated into this test's temporary folder; the launcher runs on the vehicle
-# host and starts the controller with `host: ssh:root@169.254.141.2` (its executable and the
-# scenario copied over). The lockstep run completes and the controller's log comes back.
+# A deployment with the controller and the plant behind a real OpenSSH server: sshd runs inside
+# the bench's ground namespace, listening on its veth address only (port 2222), with a host key
+# and an authorized key generated into this test's temporary folder; the launcher runs on the
+# vehicle host and starts both with `host: ssh:root@169.254.141.2` (their executables and the
+# scenario copied over). The lockstep run completes, the logs come back, and so does the plant's
+# latency.json, written into its run folder there.
 set -euo pipefail
 BENCH=amsyss1 DOMAIN=149
 source "$(dirname "$0")/lib.sh"
@@ -49,14 +50,18 @@ check "sshd listens on the ground host's veth address only" bash -c \
   "ip netns exec $BENCH-ground ss -ltn | grep -q '$addr:$port' && ! ss -ltn | grep -q ':$port '"
 
 cat >"$tmp/dep.yaml" <<YAML
-name: ssh-controller
+name: ssh-plant-controller
 domain: $DOMAIN
 dds: cyclonedds
 recorder:
   interface: $BENCH-veh
 services:
   - name: plant
-    interface: $BENCH-veh
+    host: ssh:root@$addr
+    interface: $addr
+    ssh_port: $port
+    ssh_key: $tmp/id
+    ssh_known_hosts: $tmp/known_hosts
   - name: estimator
     interface: $BENCH-veh
   - name: planner
@@ -71,7 +76,7 @@ services:
   - name: supervisor
     interface: $BENCH-veh
 YAML
-check "the run with the controller over ssh completes" logged "$tmp/launch.log" \
+check "the run with the plant and the controller over ssh completes" logged "$tmp/launch.log" \
   ip netns exec "$BENCH-vehicle" "$launch" --deployment "$tmp/dep.yaml" \
   --scenario "$root/tests/deploy/hold.yaml" --mode lockstep --bin "$bin" --out "$tmp/run" --no-report
 grep "launch.sh:" "$tmp/launch.log" | tail -n 4
@@ -82,5 +87,11 @@ check "every step recorded" python3 -c "
 import json, sys
 m = json.load(open('$tmp/run/metrics.json'))
 sys.exit(0 if m['overall']['samples'] >= 11990 else 1)"
-check "the remote run folder was removed" bash -c "! ls -d /tmp/amsys-*-controller 2>/dev/null"
+check "the plant wrote its latency.json into its run folder on the ssh host" \
+  grep -q -- "--latency-out /tmp/amsys-[^ ]*-plant/latency.json" "$tmp/run/logs/plant.cmd"
+check "and it came back into the run folder, a count for every period" python3 -c "
+import json, sys
+l = json.load(open('$tmp/run/latency.json'))
+sys.exit(0 if l['periods'] >= 11990 and l['loop']['count'] == l['periods'] else 1)"
+check "the remote run folders were removed" bash -c "! ls -d /tmp/amsys-*-controller /tmp/amsys-*-plant 2>/dev/null"
 finish
