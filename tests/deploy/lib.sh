@@ -1,8 +1,12 @@
 # Shared by the deploy tests (tests/deploy/*.sh): a bench of the test's own (namespaces
 # BENCH-vehicle and BENCH-ground, removed again on exit, also after a crash of an earlier run),
 # deployments rewritten onto it, and one-line failures.
-# Each test sets BENCH (amsys + up to 6 characters, its own) and DOMAIN (141-155) first.
+# Each test sets BENCH (amsys + 2 characters, its own) and DOMAIN (141-155) first; four
+# characters of the checkout's path are added to BENCH, so that two checkouts on one machine can
+# run the deploy tests at the same time (each bench is a network of its own, so the domains do
+# not meet).
 root="$(cd "$(dirname "${BASH_SOURCE[0]}")/../.." && pwd)"
+BENCH="$BENCH$(printf '%s' "$root" | md5sum | cut -c1-4)"
 bin="${AMSYS_BIN:-$root/build/bin}"
 bench="$root/deploy/bench.sh"
 launch="$root/deploy/launch.sh"

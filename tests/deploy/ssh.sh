@@ -93,5 +93,6 @@ check "and it came back into the run folder, a count for every period" python3 -
 import json, sys
 l = json.load(open('$tmp/run/latency.json'))
 sys.exit(0 if l['periods'] >= 11990 and l['loop']['count'] == l['periods'] else 1)"
-check "the remote run folders were removed" bash -c "! ls -d /tmp/amsys-*-controller /tmp/amsys-*-plant 2>/dev/null"
+remote_dirs="$(grep -oh "/tmp/amsys-[^ /]*-\(plant\|controller\)/" "$tmp/run/logs/"{plant,controller}.cmd | sort -u)"
+check "the remote run folders were removed" bash -c "[[ -n '$remote_dirs' ]] && ! ls -d $(echo $remote_dirs) 2>/dev/null"
 finish
