@@ -14,10 +14,17 @@ if [[ ! -x $sshd ]] || ! command -v ssh-keygen >/dev/null; then
   echo "SKIPPED: needs OpenSSH (Debian packages openssh-server, openssh-client)"
   exit 0
 fi
-made_run_sshd=0
+run_sshd_mark=/run/amsys-test-made-run-sshd
 stop_sshd() {
   if [[ -f $tmp/sshd.pid ]]; then kill "$(cat "$tmp/sshd.pid")" 2>/dev/null || true; fi
-  if ((made_run_sshd)); then rmdir /run/sshd 2>/dev/null || true; fi
+  # /run/sshd (sshd's privilege separation folder), when a test made it, goes again once no
+  # test's sshd needs it (a test of another checkout may run beside this one): the last one out
+  # removes it, with the mark the first one left.
+  sleep 0.2
+  if [[ -f $run_sshd_mark ]] && ! pgrep -f "sshd -f .*/amsyss1.*/sshd_config" >/dev/null; then
+    rmdir /run/sshd 2>/dev/null || true
+    rm -f "$run_sshd_mark"
+  fi
   cleanup
 }
 trap stop_sshd EXIT
@@ -43,7 +50,7 @@ X11Forwarding no
 AllowTcpForwarding no
 Subsystem sftp /usr/lib/openssh/sftp-server
 CFG
-if [[ ! -d /run/sshd ]]; then mkdir -p /run/sshd && made_run_sshd=1; fi
+if [[ ! -d /run/sshd ]]; then mkdir -p /run/sshd && : >"$run_sshd_mark"; fi
 ip netns exec "$BENCH-ground" "$sshd" -f "$tmp/sshd_config" -E "$tmp/sshd.log"
 wait_for "$tmp/sshd.log" "Server listening" 10 || true
 check "sshd listens on the ground host's veth address only" bash -c \
