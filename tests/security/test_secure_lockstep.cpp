@@ -7,59 +7,16 @@
 #include <fstream>
 #include <nlohmann/json.hpp>
 
-#include "../services/system.hpp"
+#include "../services/lockstep_compare.hpp"
 
 using namespace amsys;
 
 namespace {
 
-struct Deployment {
-  const char* name;
-  test::Vendors vendors;
-  const char* recorder;
-};
-const Deployment kDeployments[] = {
-    {"all_fastdds", {}, "fastdds"},
-    {"all_cyclonedds",
-     {"cyclonedds", "cyclonedds", "cyclonedds", "cyclonedds", "cyclonedds"},
-     "cyclonedds"},
-    {"mixed_vendor", {"cyclonedds", "cyclonedds", "fastdds", "fastdds", "fastdds"}, "fastdds"},
-};
-
-// Every value of amsys-sim's metrics but the run's own (wall time, real-time factor, file names)
-// against the recorder's: "path: sim vs recorded" per difference.
-void compare(const nlohmann::json& sim, const nlohmann::json& rec, const std::string& path,
-             std::vector<std::string>& diffs) {
-  if (sim.is_object()) {
-    for (const auto& [key, value] : sim.items()) {
-      if (path.empty() && (key == "run" || key == "real_time_factor" || key == "wall_time_s")) {
-        continue;
-      }
-      if (!rec.is_object() || !rec.contains(key)) {
-        diffs.push_back(path + "/" + key + ": missing from the recording");
-        continue;
-      }
-      compare(value, rec[key], path + "/" + key, diffs);
-    }
-  } else if (sim.is_array() && rec.is_array() && sim.size() == rec.size()) {
-    for (std::size_t i = 0; i < sim.size(); ++i) {
-      compare(sim[i], rec[i], path + "/" + std::to_string(i), diffs);
-    }
-  } else if (sim != rec) {
-    diffs.push_back(path + ": " + sim.dump() + " vs " + rec.dump());
-  }
-}
-
-nlohmann::json read_json(const std::string& file) {
-  std::ifstream in(file);
-  if (!in) return nlohmann::json{};
-  return nlohmann::json::parse(in, nullptr, false);
-}
-
 class SecureLockstep : public ::testing::TestWithParam<int> {};
 
 TEST_P(SecureLockstep, RecordedMetricsEqualAmsysSimWithSecurityOn) {
-  const Deployment& dep = kDeployments[GetParam()];
+  const test::LoopDeployment& dep = test::kLoopDeployments[GetParam()];
   const int domain = 112 + GetParam();
   const std::string scenario = test::scenario_path("tests/security/short_events.yaml");
   const std::string dir = ::testing::TempDir() + "amsys-secure-lockstep-" + dep.name;
@@ -92,13 +49,13 @@ TEST_P(SecureLockstep, RecordedMetricsEqualAmsysSimWithSecurityOn) {
     EXPECT_TRUE(system.log_has(service, "DDS Security on")) << service << " ran without security";
   }
 
-  const nlohmann::json sim_metrics = read_json(dir + "/sim/metrics.json");
-  const nlohmann::json rec_metrics = read_json(dir + "/rec/metrics.json");
+  const nlohmann::json sim_metrics = test::read_json(dir + "/sim/metrics.json");
+  const nlohmann::json rec_metrics = test::read_json(dir + "/rec/metrics.json");
   ASSERT_TRUE(sim_metrics.is_object()) << "amsys-sim wrote no metrics.json";
   ASSERT_TRUE(rec_metrics.is_object()) << "the recorder wrote no metrics.json\n"
                                        << system.log_tails();
   std::vector<std::string> diffs;
-  compare(sim_metrics, rec_metrics, "", diffs);
+  test::compare_metrics(sim_metrics, rec_metrics, "", diffs);
   std::printf("%s: %zu metric values differ from amsys-sim's; EE RMS %s m (sim %s m)\n", dep.name,
               diffs.size(), rec_metrics["overall"]["ee_position_rms_m"].dump().c_str(),
               sim_metrics["overall"]["ee_position_rms_m"].dump().c_str());
@@ -113,7 +70,7 @@ TEST_P(SecureLockstep, RecordedMetricsEqualAmsysSimWithSecurityOn) {
 }
 
 INSTANTIATE_TEST_SUITE_P(Deployments, SecureLockstep, ::testing::Range(0, 3), [](const auto& info) {
-  return std::string(kDeployments[info.param].name);
+  return std::string(test::kLoopDeployments[info.param].name);
 });
 
 }  // namespace

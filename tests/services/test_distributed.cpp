@@ -12,6 +12,7 @@
 
 #include "amsys/transport/transport.hpp"
 #include "amsys/util/system.hpp"
+#include "lockstep_compare.hpp"
 #include "system.hpp"
 
 using namespace amsys;
@@ -56,60 +57,13 @@ std::string log_dir(const std::string& name) {
   return dir;
 }
 
-struct Deployment {
-  const char* name;
-  test::Vendors vendors;
-  const char* recorder;
-};
-const Deployment kDeployments[] = {
-    {"all_fastdds", {}, "fastdds"},
-    {"all_cyclonedds",
-     {"cyclonedds", "cyclonedds", "cyclonedds", "cyclonedds", "cyclonedds"},
-     "cyclonedds"},
-    {"mixed_vendor", {"cyclonedds", "cyclonedds", "fastdds", "fastdds", "fastdds"}, "fastdds"},
-};
-
-// Every value of amsys-sim's metrics.json but the run's own (wall time, real-time factor, file
-// names) against the recorder's: "path: sim value vs recorded value" for each difference.
-void compare_metrics(const nlohmann::json& sim, const nlohmann::json& rec, const std::string& path,
-                     std::vector<std::string>& diffs) {
-  if (sim.is_object()) {
-    for (const auto& [key, value] : sim.items()) {
-      if (path.empty() && (key == "run" || key == "real_time_factor" || key == "wall_time_s")) {
-        continue;
-      }
-      if (!rec.is_object() || !rec.contains(key)) {
-        diffs.push_back(path + "/" + key + ": missing from the recording");
-        continue;
-      }
-      compare_metrics(value, rec[key], path + "/" + key, diffs);
-    }
-  } else if (sim.is_array()) {
-    if (!rec.is_array() || rec.size() != sim.size()) {
-      diffs.push_back(path + ": " + sim.dump() + " vs " + rec.dump());
-      return;
-    }
-    for (std::size_t i = 0; i < sim.size(); ++i) {
-      compare_metrics(sim[i], rec[i], path + "/" + std::to_string(i), diffs);
-    }
-  } else if (sim != rec) {
-    diffs.push_back(path + ": " + sim.dump() + " vs " + rec.dump());
-  }
-}
-
-nlohmann::json read_json(const std::string& file) {
-  std::ifstream in(file);
-  if (!in) return nlohmann::json{};
-  return nlohmann::json::parse(in, nullptr, false);
-}
-
 class LockstepPaperScenario : public ::testing::TestWithParam<int> {};
 
 // The 70 s paper scenario in lockstep over DDS with all five services and the recorder: every
 // truth sample equals amsys-sim's to the bit, and so does every figure of the metrics the
 // recorder computes from what it recorded.
 TEST_P(LockstepPaperScenario, TruthAndRecordedMetricsAreBitIdenticalToAmsysSim) {
-  const Deployment& dep = kDeployments[GetParam()];
+  const test::LoopDeployment& dep = test::kLoopDeployments[GetParam()];
   const int domain = 200 + GetParam();
   const std::string scenario = test::scenario_path("deploy/scenarios/paper.yaml");
   const std::string dir = log_dir(std::string("lockstep_") + dep.name);
@@ -180,12 +134,12 @@ TEST_P(LockstepPaperScenario, TruthAndRecordedMetricsAreBitIdenticalToAmsysSim) 
   EXPECT_EQ(missing, 0u) << system.log_tails();
   EXPECT_EQ(differing, 0u) << "the distributed lockstep run is not bit-identical to amsys-sim";
 
-  const nlohmann::json sim_metrics = read_json(dir + "/sim/metrics.json");
-  const nlohmann::json rec_metrics = read_json(dir + "/rec/metrics.json");
+  const nlohmann::json sim_metrics = test::read_json(dir + "/sim/metrics.json");
+  const nlohmann::json rec_metrics = test::read_json(dir + "/rec/metrics.json");
   ASSERT_TRUE(sim_metrics.is_object()) << "amsys-sim wrote no metrics.json";
   ASSERT_TRUE(rec_metrics.is_object()) << "the recorder wrote no metrics.json";
   std::vector<std::string> diffs;
-  compare_metrics(sim_metrics, rec_metrics, "", diffs);
+  test::compare_metrics(sim_metrics, rec_metrics, "", diffs);
   std::printf("%s: recorder metrics: %zu values differ from amsys-sim's; EE RMS %s m (sim %s m)\n",
               dep.name, diffs.size(), rec_metrics["overall"]["ee_position_rms_m"].dump().c_str(),
               sim_metrics["overall"]["ee_position_rms_m"].dump().c_str());
@@ -205,7 +159,7 @@ TEST_P(LockstepPaperScenario, TruthAndRecordedMetricsAreBitIdenticalToAmsysSim) 
 
 INSTANTIATE_TEST_SUITE_P(Deployments, LockstepPaperScenario, ::testing::Range(0, 3),
                          [](const auto& info) {
-                           return std::string(kDeployments[info.param].name);
+                           return std::string(test::kLoopDeployments[info.param].name);
                          });
 
 }  // namespace
