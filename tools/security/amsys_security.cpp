@@ -28,6 +28,7 @@
 #include <string>
 #include <vector>
 
+#include "amsys/transport/openssl.hpp"
 #include "amsys/transport/security.hpp"
 #include "amsys/transport/topics.hpp"
 #include "amsys/transport/transport.hpp"
@@ -41,15 +42,11 @@ using namespace amsys;
 using amsys::transport::Vendor;
 namespace fs = std::filesystem;
 
-template <class T, void (*Free)(T*)>
-struct Deleter {
-  void operator()(T* p) const { Free(p); }
-};
-using Bio = std::unique_ptr<BIO, Deleter<BIO, BIO_free_all>>;
-using Cert = std::unique_ptr<X509, Deleter<X509, X509_free>>;
-using Key = std::unique_ptr<EVP_PKEY, Deleter<EVP_PKEY, EVP_PKEY_free>>;
-using Name = std::unique_ptr<X509_NAME, Deleter<X509_NAME, X509_NAME_free>>;
-using Pkcs7 = std::unique_ptr<PKCS7, Deleter<PKCS7, PKCS7_free>>;
+using transport::openssl::Bio;
+using transport::openssl::Cert;
+using transport::openssl::Key;
+using transport::openssl::Name;
+using transport::openssl::Pkcs7;
 
 constexpr Vendor kVendors[] = {Vendor::cyclonedds, Vendor::fastdds};
 constexpr long kCaDays = 3650;

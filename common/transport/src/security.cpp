@@ -18,20 +18,17 @@
 #include <memory>
 #include <vector>
 
+#include "amsys/transport/openssl.hpp"
 #include "amsys/util/errors.hpp"
 
 namespace amsys::transport {
 namespace {
 
-template <class T, void (*Free)(T*)>
-struct Deleter {
-  void operator()(T* p) const { Free(p); }
-};
-using Bio = std::unique_ptr<BIO, Deleter<BIO, BIO_free_all>>;
-using Cert = std::unique_ptr<X509, Deleter<X509, X509_free>>;
-using Key = std::unique_ptr<EVP_PKEY, Deleter<EVP_PKEY, EVP_PKEY_free>>;
-using Pkcs7 = std::unique_ptr<PKCS7, Deleter<PKCS7, PKCS7_free>>;
-using Store = std::unique_ptr<X509_STORE, Deleter<X509_STORE, X509_STORE_free>>;
+using openssl::Bio;
+using openssl::Cert;
+using openssl::Key;
+using openssl::Pkcs7;
+using openssl::Store;
 
 [[noreturn]] void fail(const std::string& file, const std::string& reason) {
   throw UsageError(file + ": " + reason);
