@@ -12,6 +12,7 @@
 #include <sstream>
 #include <string>
 #include <thread>
+#include <utility>
 #include <vector>
 
 namespace amsys::test {
@@ -55,17 +56,29 @@ inline CommandResult run(const std::string& command) {
   return r;
 }
 
-// The UDP ports that process `pid` has bound (from `ss -uapn`).
-inline std::set<int> udp_ports_of(pid_t pid) {
-  const CommandResult r = run("ss -uapnH");
-  std::set<int> ports;
+// Local and peer addresses of the UDP sockets of one process (in network namespace NS, when
+// given), from `ss -uapn`.
+inline std::vector<std::pair<std::string, std::string>> udp_sockets_of(pid_t pid,
+                                                                       const std::string& ns = "") {
+  const std::string prefix = ns.empty() ? "" : "ip netns exec " + ns + " ";
+  const CommandResult r = run(prefix + "ss -uapnH");
+  std::vector<std::pair<std::string, std::string>> out;
   std::istringstream in(r.out);
   const std::string tag = "pid=" + std::to_string(pid) + ",";
   for (std::string line; std::getline(in, line);) {
     if (line.find(tag) == std::string::npos) continue;
     std::istringstream fields(line);
-    std::string state, recvq, sendq, local;
-    fields >> state >> recvq >> sendq >> local;
+    std::string state, recvq, sendq, local, peer;
+    fields >> state >> recvq >> sendq >> local >> peer;
+    out.emplace_back(local, peer);
+  }
+  return out;
+}
+
+// The UDP ports that process `pid` has bound.
+inline std::set<int> udp_ports_of(pid_t pid) {
+  std::set<int> ports;
+  for (const auto& [local, peer] : udp_sockets_of(pid)) {
     const auto colon = local.rfind(':');
     if (colon != std::string::npos) ports.insert(std::stoi(local.substr(colon + 1)));
   }

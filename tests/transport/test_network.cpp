@@ -20,24 +20,6 @@ namespace {
 
 const char* kVendors[] = {"fastdds", "cyclonedds"};
 
-// Local and peer addresses of the UDP sockets of one process, from `ss -uapn`.
-std::vector<std::pair<std::string, std::string>> udp_sockets_of(pid_t pid, const std::string& ns) {
-  const std::string prefix = ns.empty() ? "" : "ip netns exec " + ns + " ";
-  const auto r = run(prefix + "ss -uapnH");
-  std::vector<std::pair<std::string, std::string>> out;
-  std::istringstream in(r.out);
-  std::string line;
-  const std::string tag = "pid=" + std::to_string(pid) + ",";
-  while (std::getline(in, line)) {
-    if (line.find(tag) == std::string::npos) continue;
-    std::istringstream fields(line);
-    std::string state, recvq, sendq, local, peer;
-    fields >> state >> recvq >> sendq >> local >> peer;
-    out.emplace_back(local, peer);
-  }
-  return out;
-}
-
 std::string host_of(const std::string& address) {
   const auto colon = address.rfind(':');
   std::string host = address.substr(0, colon);
@@ -88,7 +70,7 @@ TEST(NetworkReach, DefaultSocketsAreLoopbackOnly) {
         {bin("amsys-topic"), "echo", "measurement", "--json", "--dds", vendor, "--domain", domain});
     std::this_thread::sleep_for(2s);
     for (pid_t pid : {pub.pid(), echo.pid()}) {
-      const auto sockets = udp_sockets_of(pid, "");
+      const auto sockets = amsys::test::udp_sockets_of(pid);
       EXPECT_FALSE(sockets.empty()) << vendor << ": no UDP socket seen for pid " << pid;
       for (const auto& [local, peer] : sockets) {
         EXPECT_TRUE(loopback_or_wildcard(host_of(local))) << vendor << " bound to " << local;
