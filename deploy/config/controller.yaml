@@ -251,6 +251,10 @@ profiles:
         horizon: 70      # Table 1 Tp, s (continuous-time reading, docs/control.md §2.6)
         alpha:   10      # Table 1 alpha_mpc_zeta, 1/s
         beta:    10      # CHANGED: joint poles near -20 (with 5: near -10, slower payload recovery)
+    degradation:               # past the feasibility boundary (docs/control.md §9.5)
+      give_up_heading: true    # rotors outside [0, 6] N: the yaw torque gives way first, thrust and roll/pitch kept
+      engage_after_s: 0.02     # s of saturation in a row first: a one-step transient stays with the last guard (robust clips one step on paper.yaml)
+      heading_return_s: 1.0    # s; heading authority climbs back from 0 to 1 in this time once the rotors have room
     constraints:
       enabled: true            # Table 1 limits inside the MPC (Hildreth QP, docs/control.md §2.4)
       u_min: [0, 0, 0, 0, -0.7, -0.4]   # Table 1 u_min (N, N m)
@@ -341,6 +345,10 @@ profiles:
         horizon: 70      # Table 1 Tp, s
         alpha:   10      # Table 1 alpha_mpc_zeta, 1/s
         beta:    4       # CHANGED from 10: with beta 10 the arm kept swinging 20-40 mrad with the body after the rotor faults under the lag (recovery 8.9 s on seed 2, never on inertia-plus-30); 4 recovers in < 1.5 s
+    degradation:               # past the feasibility boundary (docs/control.md §9.5)
+      give_up_heading: true    # rotors outside [0, 6] N: the yaw torque gives way first, thrust and roll/pitch kept
+      engage_after_s: 0.02     # s of saturation in a row first: a one-step transient stays with the last guard (robust clips one step on paper.yaml)
+      heading_return_s: 1.0    # s; heading authority climbs back from 0 to 1 in this time once the rotors have room
     constraints:
       enabled: true            # as tuned
       u_min: [0, 0, 0, 0, -0.7, -0.4]   # Table 1 u_min (N, N m)

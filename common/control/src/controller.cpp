@@ -212,6 +212,9 @@ void Controller::reset(const model::Vec8& q0) {
   for (model::Vec6& v : u_line_) v = u0;
   for (model::Vec8& v : a_line_) v.setZero();
   line_head_ = 0;
+  heading_authority_ = 1.0;
+  yaw_applied_ = 0.0;
+  saturated_steps_ = 0;
   out_ = ControllerOutput{};
   out_.u = u0;
   out_.u_unclipped = u0;
@@ -283,6 +286,9 @@ const ControllerOutput& Controller::step_from(const ControllerInput& in,
       const int qi = kRotorAxes[static_cast<std::size_t>(k)];
       wbar(k) = mn(qi) * u_mpc_(qi) + tau_dis(qi);
     }
+    // docs/control.md §9.5: with heading given up, the reference point is the yaw torque the
+    // allocation applies, so that the other axes see the room that giving it up made.
+    if (heading_authority_ < 1.0) wbar(1) = yaw_applied_;
     const Eigen::Vector4d fbar = alloc.rotor_inverse * wbar;
     for (int k = 0; k < 4; ++k) {
       const int qi = kRotorAxes[static_cast<std::size_t>(k)];
@@ -376,8 +382,32 @@ const ControllerOutput& Controller::step_from(const ControllerInput& in,
   run_axis(model::kTheta, att.theta, 0.0, 0.0);
   run_axis(model::kPhi, att.phi, 0.0, 0.0);
 
-  // 7. eq. (17) and the last guard.
-  const model::Vec6 u_alloc = allocate(alloc, tau_des);
+  // 7. eq. (17) and the last guard. docs/control.md §9.5: with the profile's `degradation`, a
+  //    rotor request outside the rotor limits for engage_after_s in a row gives up yaw torque
+  //    first; the authority returns at 1 / heading_return_s. Within the limits at full
+  //    authority, eq. (17) exactly.
+  model::Vec6 u_alloc = allocate(alloc, tau_des);
+  if (p.degradation.give_up_heading) {
+    const Eigen::Vector4d f_min = c.u_min.head<4>(), f_max = c.u_max.head<4>();
+    const Eigen::Vector4d f = u_alloc.head<4>();
+    const bool room = (f.array() >= f_min.array()).all() && (f.array() <= f_max.array()).all();
+    saturated_steps_ = room ? 0 : saturated_steps_ + 1;
+    const bool lasting = saturated_steps_ * p.period_s >= p.degradation.engage_after_s - 1e-12;
+    if ((!room && lasting) || heading_authority_ < 1.0) {
+      const double cap =
+          std::min(1.0, heading_authority_ + p.period_s / p.degradation.heading_return_s);
+      HeadingChoice h;  // full authority, the request's own yaw torque
+      h.yaw_torque = tau_des(model::kPsi);
+      if (!room || cap < 1.0) {
+        const Eigen::Vector4d w(tau_des(model::kZ), tau_des(model::kPsi), tau_des(model::kTheta),
+                                tau_des(model::kPhi));
+        h = choose_yaw_torque(alloc, w, f_min, f_max, cap);
+      }
+      u_alloc = allocate_with_yaw_torque(alloc, tau_des, h.yaw_torque);
+      heading_authority_ = h.authority;
+      yaw_applied_ = h.yaw_torque;
+    }
+  }
   const model::Vec6 u_cmd = u_alloc.cwiseMax(c.u_min).cwiseMin(c.u_max);
   const bool clipped = (u_cmd - u_alloc).cwiseAbs().maxCoeff() > 0.0;
 
@@ -413,6 +443,8 @@ const ControllerOutput& Controller::step_from(const ControllerInput& in,
   o.phi_ref = att.phi;
   o.clipped = clipped;
   if (clipped) ++o.clip_count;
+  o.heading_authority = heading_authority_;
+  if (heading_authority_ < 1.0) ++o.heading_degraded_count;
   ++o.step_count;
   return o;
 }

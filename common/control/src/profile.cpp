@@ -127,6 +127,15 @@ ActuatorModelSettings parse_actuator_model(const util::ConfigNode& a) {
   return s;
 }
 
+DegradationSettings parse_degradation(const util::ConfigNode& d) {
+  d.only_keys({"give_up_heading", "engage_after_s", "heading_return_s"});
+  DegradationSettings s;
+  s.give_up_heading = d.boolean("give_up_heading");
+  s.engage_after_s = d.number_in("engage_after_s", 0.0, 10.0);
+  s.heading_return_s = d.number_in("heading_return_s", 1e-3, 100.0);
+  return s;
+}
+
 ControllerProfile parse_profile(const util::ConfigNode& root, const std::string& name) {
   root.only_keys({"profiles"});
   const util::ConfigNode profiles = root.child("profiles");
@@ -137,7 +146,7 @@ ControllerProfile parse_profile(const util::ConfigNode& root, const std::string&
   }
   const util::ConfigNode p = profiles.child(name);
   p.only_keys({"description", "period", "estimator", "feedforward", "attitude_reference", "axes",
-               "constraints", "actuator_model"});
+               "constraints", "actuator_model", "degradation"});
   ControllerProfile out;
   out.name = name;
   out.source = root.file();
@@ -160,6 +169,7 @@ ControllerProfile parse_profile(const util::ConfigNode& root, const std::string&
   }
   out.constraints = parse_constraints(p.child("constraints"));
   if (p.has("actuator_model")) out.actuator_model = parse_actuator_model(p.child("actuator_model"));
+  if (p.has("degradation")) out.degradation = parse_degradation(p.child("degradation"));
   // The KF design and the DOb discretisation need the period; check the sampled Laguerre
   // prediction instants fit in the horizon.
   for (int i = 0; i < kAxisCount; ++i) {

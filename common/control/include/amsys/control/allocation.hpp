@@ -36,4 +36,22 @@ Allocation make_allocation(const model::Mat86& b);
 // the attitude reference).
 model::Vec6 allocate(const Allocation& a, const model::Vec8& tau_request);
 
+// Past the feasibility boundary (docs/control.md §9.5), heading gives way first. For the rotor
+// request w = [f_z; τ_ψ; τ_θ; τ_φ], with f_z, τ_θ and τ_φ kept as asked: the yaw torque τ' that
+// puts the rotor forces A [f_z; τ'; τ_θ; τ_φ] in [f_min, f_max] nearest to cap τ_ψ (cap in
+// [0, 1], the heading authority allowed this step); when no τ' fits, the one that least exceeds
+// the limits (max over the rotors). `authority` = 1 - |τ' - τ_ψ| / max(|τ_ψ|, |τ'|) in [0, 1]:
+// 1 when τ' = τ_ψ, 0 when nothing of the request is left or τ' opposes it.
+struct HeadingChoice {
+  double yaw_torque = 0.0;
+  double authority = 1.0;
+};
+HeadingChoice choose_yaw_torque(const Allocation& a, const Eigen::Vector4d& w,
+                                const Eigen::Vector4d& f_min, const Eigen::Vector4d& f_max,
+                                double cap);
+
+// eq. (17) with the yaw torque request replaced by `yaw_torque` (the request's own: allocate()).
+model::Vec6 allocate_with_yaw_torque(const Allocation& a, const model::Vec8& tau_request,
+                                     double yaw_torque);
+
 }  // namespace amsys::control

@@ -68,6 +68,11 @@ struct ControllerOutput {
   bool clipped = false;      // the last guard changed u this step
   std::uint64_t clip_count = 0;  // steps with clipped == true since reset
   std::uint64_t step_count = 0;  // steps since reset
+  // docs/control.md §9.5: the share of the yaw torque request the allocation applied, 1 full
+  // (always without the profile's `degradation`), 0 heading given up (nothing of the request
+  // left, or the yaw torque turned against it); and the steps with it < 1.
+  double heading_authority = 1.0;
+  std::uint64_t heading_degraded_count = 0;
 };
 
 // Run-time form of one axis's MPC (fixed capacity, no allocation when used).
@@ -212,6 +217,10 @@ class Controller {
   std::array<model::Vec8, kMaxLoopDelayPeriods> a_line_{};
   model::Vec8 q_pred_ = model::Vec8::Zero();
   model::Vec8 qd_pred_ = model::Vec8::Zero();
+  // docs/control.md §9.5: the heading authority of the last step and the yaw torque applied.
+  double heading_authority_ = 1.0;
+  double yaw_applied_ = 0.0;
+  int saturated_steps_ = 0;  // steps in a row with the rotor request outside the rotor limits
   ControllerOutput out_;
   bool initialized_ = false;
 };

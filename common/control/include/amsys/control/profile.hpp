@@ -75,6 +75,19 @@ struct ActuatorModelSettings {
   double axis_lag_s(int q_index) const;
 };
 
+// Past the feasibility boundary (docs/control.md §9.5): when the rotor forces the allocation is
+// asked for have left the controller's rotor limits for engage_after_s in a row (saturation that
+// lasts, not one step of a transient), the yaw torque gives way first (the one nearest to the
+// request that keeps the rotors within their limits) so that thrust and the roll/pitch torques,
+// hence position and the end-effector, keep the rotors; the heading authority climbs back at
+// 1 / heading_return_s once the rotors have room again. Absent from a profile: off, and the
+// allocation is eq. (17) exactly.
+struct DegradationSettings {
+  bool give_up_heading = false;
+  double engage_after_s = 0.02;   // s of rotor saturation in a row before heading gives way
+  double heading_return_s = 1.0;  // s from no heading authority to full
+};
+
 struct ControllerProfile {
   std::string name;
   std::string description;
@@ -86,6 +99,7 @@ struct ControllerProfile {
   AttitudeReferenceMode attitude_reference = AttitudeReferenceMode::kSmallAngle;
   ConstraintSettings constraints;
   ActuatorModelSettings actuator_model;  // optional key `actuator_model`
+  DegradationSettings degradation;       // optional key `degradation`
 };
 
 // Loads profile `name` from a controller file. Throws amsys::ConfigError naming file and key:
