@@ -332,3 +332,51 @@ TEST(SupervisorSilence, WithoutHostsNamesTheSilentServices) {
   ASSERT_EQ(r.warnings.size(), 1u);
   EXPECT_EQ(r.warnings[0], "silent: plant, controller");
 }
+
+// docs/control.md §9.5: while the controller's status says it has given up heading (rotors
+// saturated past the feasibility boundary), its Health is degraded and says why, and the log says
+// the change once; back to ok when the authority is full again.
+TEST(SupervisorHeading, ControllerThatGaveUpHeadingIsDegradedWhileItLasts) {
+  SupervisorNode node(model::default_vehicle_params(), options(), 0);
+  double t = 1.0;
+  const auto loop = [&](double until, double authority) {
+    for (; t < until; t += 1e-3) {
+      msg::Measurement m{};
+      m.stamp_ns = static_cast<std::int64_t>(t * 1e9);
+      node.on_measurement(m, t, t);
+      node.on_estimate(msg::StateEstimate{}, t, t);
+      node.on_command(msg::ActuatorCommand{}, t, t);
+      msg::ControllerStatus st{};
+      st.heading_authority = authority;
+      node.on_status(st);
+    }
+  };
+  const auto controller = [](const SupervisorNode::Report& r) -> const msg::Health& {
+    return r.health[static_cast<std::size_t>(msg::ServiceId::controller)];
+  };
+  node.on_segment(msg::TrajectorySegment{}, t);
+  loop(1.5, 1.0);
+  const SupervisorNode::Report& full = node.tick(t);
+  EXPECT_EQ(controller(full).state, static_cast<std::uint8_t>(msg::HealthState::ok));
+  EXPECT_STREQ(controller(full).last_error.data(), "");
+
+  loop(2.0, 0.0);
+  const SupervisorNode::Report& given_up = node.tick(t);
+  EXPECT_EQ(controller(given_up).state, static_cast<std::uint8_t>(msg::HealthState::degraded));
+  EXPECT_TRUE(
+      contains(controller(given_up).last_error.data(), "heading given up: rotors saturated"))
+      << controller(given_up).last_error.data();
+  std::string info;
+  for (const auto& line : given_up.info) info += line + "\n";
+  EXPECT_TRUE(contains(info, "controller: degraded - heading given up")) << info;
+  // The other services are not affected.
+  EXPECT_EQ(given_up.health[static_cast<std::size_t>(msg::ServiceId::plant)].state,
+            static_cast<std::uint8_t>(msg::HealthState::ok));
+
+  loop(2.1, 0.4);  // coming back: still degraded until the authority is full
+  EXPECT_EQ(controller(node.tick(t)).state, static_cast<std::uint8_t>(msg::HealthState::degraded));
+  loop(2.2, 1.0);
+  const SupervisorNode::Report& back = node.tick(t);
+  EXPECT_EQ(controller(back).state, static_cast<std::uint8_t>(msg::HealthState::ok));
+  EXPECT_STREQ(controller(back).last_error.data(), "");
+}

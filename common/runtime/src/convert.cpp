@@ -278,6 +278,7 @@ msg::ControllerStatus status_message(std::uint64_t seq, const msg::StateEstimate
   s.qp_iterations = static_cast<std::uint32_t>(out.qp_iterations);
   s.guard_clips = static_cast<std::uint32_t>(out.clip_count);
   s.solve_time_ns = solve_time_ns;
+  s.heading_authority = out.heading_authority;
   return s;
 }
 

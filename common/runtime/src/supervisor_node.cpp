@@ -1,6 +1,7 @@
 #include "amsys/runtime/supervisor_node.hpp"
 
 #include <algorithm>
+#include <cmath>
 #include <cstring>
 #include <string_view>
 #include <utility>
@@ -197,6 +198,7 @@ void SupervisorNode::judge_silence(double now_s) {
 }
 
 void SupervisorNode::on_status(const msg::ControllerStatus& s) {
+  if (std::isfinite(s.heading_authority)) heading_authority_ = s.heading_authority;
   if (!have_estimate_ || !have_command_ || !all_finite(s.tau_dis)) return;
   diagnoser_.update(util::seconds(s.stamp_ns), q_hat_, to_vector<8>(s.tau_dis), u_, payload_,
                     payload_kg_);
@@ -235,7 +237,18 @@ const SupervisorNode::Report& SupervisorNode::tick(double now_s) {
     out.service_id = static_cast<std::uint8_t>(i);
     out.seq = seq_;
     out.stamp_ns = plant_ns_;
-    out.state = static_cast<std::uint8_t>(h.level);
+    // docs/control.md §9.5: the controller that has given up heading (a rotor loss past the
+    // feasibility boundary) is degraded while it lasts.
+    msg::HealthState level = h.level;
+    std::string error = h.last_error;
+    if (s == msg::ServiceId::controller && heading_authority_ < 1.0 &&
+        level != msg::HealthState::lost) {
+      const std::string heading =
+          fmt::format("heading given up: rotors saturated (authority {:.2f})", heading_authority_);
+      error = level == msg::HealthState::ok ? heading : error + "; " + heading;
+      level = msg::HealthState::degraded;
+    }
+    out.state = static_cast<std::uint8_t>(level);
     out.missed_deadlines = h.missed_deadlines;
     out.liveliness_lost = h.liveliness_lost;
     Refusals& refused = refused_[static_cast<std::size_t>(i)];
@@ -247,12 +260,12 @@ const SupervisorNode::Report& SupervisorNode::tick(double now_s) {
       refused.told = refused.total();
       refused.next_tell_s = now_s + 1.0;
     }
-    const bool ok = h.level == msg::HealthState::ok;
-    std::strncpy(out.last_error.data(), ok ? "" : h.last_error.c_str(), out.last_error.size() - 1);
-    if (h.level != last_level_[static_cast<std::size_t>(i)]) {
-      r.info.push_back(fmt::format("{}: {}{}{}", service_name(s), health_name(h.level),
-                                   ok ? "" : " - ", ok ? "" : h.last_error));
-      last_level_[static_cast<std::size_t>(i)] = h.level;
+    const bool ok = level == msg::HealthState::ok;
+    std::strncpy(out.last_error.data(), ok ? "" : error.c_str(), out.last_error.size() - 1);
+    if (level != last_level_[static_cast<std::size_t>(i)]) {
+      r.info.push_back(fmt::format("{}: {}{}{}", service_name(s), health_name(level),
+                                   ok ? "" : " - ", ok ? "" : error));
+      last_level_[static_cast<std::size_t>(i)] = level;
     }
   }
   judge_silence(now_s);

@@ -73,6 +73,9 @@ class SupervisorNode {
   std::array<msg::HealthState, kServiceCount> last_level_{};
   std::array<bool, 6> reported_{};
   bool plant_seen_ = false;
+  // The controller's heading authority as its last status said (docs/control.md §9.5): below 1
+  // its Health is degraded, "heading given up: rotors saturated".
+  double heading_authority_ = 1.0;
   Report report_;
   // Silence of several services at once, and the plant's failsafe as it last reported it.
   void judge_silence(double now_s);

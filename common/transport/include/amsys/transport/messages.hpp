@@ -65,7 +65,8 @@ using Text64 = std::array<char, 64>;
   F(std::uint32_t, active_constraints, "-") \
   F(std::uint32_t, qp_iterations, "-")      \
   F(std::uint32_t, guard_clips, "-")        \
-  F(std::int64_t, solve_time_ns, "ns")
+  F(std::int64_t, solve_time_ns, "ns")      \
+  F(double, heading_authority, "-")
 
 #define AMSYS_TRAJECTORY_SEGMENT_FIELDS(F) \
   F(std::uint64_t, seq, "-")               \
