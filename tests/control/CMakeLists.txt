@@ -76,3 +76,12 @@ if(TARGET amsys_sim)
     LIBS amsys_sim TIMEOUT 120)
   target_compile_definitions(test_control_robust PRIVATE AMSYS_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 endif()
+
+# Past the feasibility boundary, degrade instead of diverging (docs/control.md §9.5): the
+# allocation that gives up heading first, a rotor loss past the boundary through the real closed
+# loop with it on and off, and the paper scenario unchanged by it.
+if(TARGET amsys_sim)
+  amsys_add_gtest(test_control_degrade LABEL control SOURCES test_control_degrade.cpp
+    LIBS amsys_sim TIMEOUT 120)
+  target_compile_definitions(test_control_degrade PRIVATE AMSYS_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+endif()

@@ -392,6 +392,7 @@ const ControllerOutput& Controller::step_from(const ControllerInput& in,
     const Eigen::Vector4d f = u_alloc.head<4>();
     const bool room = (f.array() >= f_min.array()).all() && (f.array() <= f_max.array()).all();
     saturated_steps_ = room ? 0 : saturated_steps_ + 1;
+    out_.rotors_saturated = !room;
     const bool lasting = saturated_steps_ * p.period_s >= p.degradation.engage_after_s - 1e-12;
     if ((!room && lasting) || heading_authority_ < 1.0) {
       const double cap =

@@ -73,6 +73,9 @@ struct ControllerOutput {
   // left, or the yaw torque turned against it); and the steps with it < 1.
   double heading_authority = 1.0;
   std::uint64_t heading_degraded_count = 0;
+  // The rotor request with the full yaw torque left the rotor limits this step (with the profile's
+  // `degradation` only; what the last guard would otherwise have clipped).
+  bool rotors_saturated = false;
 };
 
 // Run-time form of one axis's MPC (fixed capacity, no allocation when used).
