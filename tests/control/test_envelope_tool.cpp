@@ -50,6 +50,37 @@ TEST(EnvelopeTool, SmallSweepWritesEveryPointTheBoundaryAndThePlot) {
   fs::remove_all(out);
 }
 
+// --compare-degrade (docs/control.md §9.5): every point with the degradation on and off; 50 % on
+// rotor 1 at hover diverges with heading kept and holds up with heading given up.
+TEST(EnvelopeTool, CompareDegradeRunsEveryPointWithTheDegradationOnAndOff) {
+  const fs::path out =
+      fs::temp_directory_path() / ("amsys_envelope_cmp_" + std::to_string(getpid()));
+  fs::remove_all(out);
+  const auto r = run("--out " + out.string() +
+                     " --losses 0.5 --actuators rotor1 --onsets 10 --seeds 1 --plant-vehicles "
+                     "nominal --compare-degrade --no-plot");
+  ASSERT_EQ(r.exit_code, 0) << r.out;
+  std::ifstream f(out / "envelope.json");
+  const nlohmann::json j = nlohmann::json::parse(f);
+  ASSERT_EQ(j["points"].size(), 2u);
+  int on = 0, off = 0;
+  for (const auto& p : j["points"]) {
+    if (p["give_up_heading"].get<bool>()) {
+      ++on;
+      EXPECT_FALSE(p["diverged"].get<bool>());
+    } else {
+      ++off;
+      EXPECT_TRUE(p["diverged"].get<bool>());
+    }
+  }
+  EXPECT_EQ(on, 1);
+  EXPECT_EQ(off, 1);
+  EXPECT_TRUE(j["by_degradation"]["on"]["diverges_from"]["rotor1"].is_null());
+  EXPECT_DOUBLE_EQ(j["by_degradation"]["off"]["diverges_from"]["rotor1"].get<double>(), 0.5);
+  EXPECT_NE(r.out.find("degradation off"), std::string::npos) << r.out;
+  fs::remove_all(out);
+}
+
 TEST(EnvelopeTool, BadFlagsAreRefusedWithTheFlagNamed) {
   auto r = run("--out /tmp/amsys_envelope_bad --losses 0,1.5");
   EXPECT_EQ(r.exit_code, 2);

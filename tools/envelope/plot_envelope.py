@@ -5,7 +5,10 @@ One panel per actuator: fault size across, one row per (onset, plant vehicle); a
 every seed of it holds, red when none does, in between by the fraction; × marks a cell where some
 seed diverged (red without ×: the loop stayed up but missed the recovery criterion). Vertical lines: the largest
 loss for which a hover trim exists within the controller's limits, with the payload (solid) and
-without (dotted), and within the physical limits with the payload (dashed). Exit 0 ok, 2 bad input.
+without (dotted), and within the physical limits with the payload (dashed). When the points were
+run with the degradation past the boundary both on and off (amsys-envelope --compare-degrade),
+every row appears twice, "heading kept" (off) and "heading given up" (on), and each title gives
+the first diverging loss of both. Exit 0 ok, 2 bad input.
 """
 
 import json
@@ -39,12 +42,17 @@ def main(argv):
         if p["actuator"] not in actuators:
             actuators.append(p["actuator"])
     losses = sorted({p["loss"] for p in points})
+    both = len({bool(p.get("give_up_heading", False)) for p in points}) == 2
+
+    def row_of(p):
+        return (p["onset_s"], p["vehicle"], bool(p.get("give_up_heading", False)) if both else None)
+
     rows = []
     for p in points:
-        key = (p["onset_s"], p["vehicle"])
+        key = row_of(p)
         if key not in rows:
             rows.append(key)
-    rows.sort()
+    rows.sort(key=lambda k: (k[0], k[1], k[2] is True))
     cmap = LinearSegmentedColormap.from_list("holds", ["#c0392b", "#f1c40f", "#27ae60"])
     cols = min(3, len(actuators))
     nrows = (len(actuators) + cols - 1) // cols
@@ -57,7 +65,7 @@ def main(argv):
         for r, key in enumerate(rows):
             for c, loss in enumerate(losses):
                 sel = [p for p in points if p["actuator"] == name and p["loss"] == loss
-                       and (p["onset_s"], p["vehicle"]) == key]
+                       and row_of(p) == key]
                 if sel:
                     grid[r][c] = sum(1 for p in sel if p["holds"]) / len(sel)
                     if any(p["diverged"] for p in sel):
@@ -78,11 +86,22 @@ def main(argv):
         right = max([extent[1]] + [min(100.0, 100 * v + 5) for v in lines if v < 1.0])
         ax.set_xlim(extent[0], right)
         ax.set_yticks(range(len(rows)))
-        ax.set_yticklabels([f"{o:g} s, {os.path.basename(v).replace('.yaml', '')}" for o, v in rows],
-                           fontsize=8)
-        breaks = env.get("breaks_at", {}).get(name)
-        ax.set_title(f"{name}: " + ("holds at every swept loss" if breaks is None
-                                    else f"first fails at {100 * breaks:.0f} %"), fontsize=10)
+        def label(key):
+            o, v, d = key
+            text = f"{o:g} s, {os.path.basename(v).replace('.yaml', '')}"
+            return text if d is None else text + (", heading given up" if d else ", heading kept")
+
+        ax.set_yticklabels([label(k) for k in rows], fontsize=8)
+        if both:
+            def first(mode):
+                v = env.get("by_degradation", {}).get(mode, {}).get("diverges_from", {}).get(name)
+                return "none" if v is None else f"{100 * v:.0f} %"
+            ax.set_title(f"{name}: diverges from {first('off')} (heading kept), "
+                         f"{first('on')} (given up)", fontsize=9)
+        else:
+            breaks = env.get("breaks_at", {}).get(name)
+            ax.set_title(f"{name}: " + ("holds at every swept loss" if breaks is None
+                                        else f"first fails at {100 * breaks:.0f} %"), fontsize=10)
         ax.set_xlabel("efficiency loss [%]")
         if i == 0:
             ax.legend(fontsize=7, loc="lower left")

@@ -59,6 +59,7 @@ EnvelopePoint run_point(const planning::Scenario& base, const model::VehiclePara
     }
   }
   p.holds = !p.diverged && p.limit_violations == 0 && recovered;
+  p.give_up_heading = profile.degradation.give_up_heading;
   return p;
 }
 
@@ -178,7 +179,8 @@ nlohmann::json envelope_json(const std::vector<EnvelopePoint>& points) {
                    {"peak_moving_rms_m", p.peak_moving_rms_m},
                    {"back_within_1cm_s", p.back_within_1cm_s ? nlohmann::json(*p.back_within_1cm_s)
                                                              : nlohmann::json(nullptr)},
-                   {"ee_rms_m", p.ee_rms_m}});
+                   {"ee_rms_m", p.ee_rms_m},
+                   {"give_up_heading", p.give_up_heading}});
   }
   return out;
 }

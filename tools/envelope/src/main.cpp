@@ -35,6 +35,7 @@ struct Flags {
   unsigned jobs = 0;
   double recover_within_s = 2.0;
   bool no_plot = false;
+  bool compare_degrade = false;
 };
 
 std::vector<std::string> split(const std::string& text) {
@@ -119,15 +120,24 @@ nlohmann::json boundary(const model::VehicleParams& v, const model::Vec8& q) {
   return out;
 }
 
-// Per actuator: the smallest swept loss at which some point of the grid does not hold.
-nlohmann::json breaks_at(const std::vector<sim::EnvelopePoint>& points) {
+// Per actuator: the smallest swept loss at which some point of the grid (of the given
+// degradation setting) does not hold, or (`diverged`) diverges.
+nlohmann::json first_loss(const std::vector<sim::EnvelopePoint>& points, bool give_up_heading,
+                          bool diverged) {
   nlohmann::json out;
   for (const sim::EnvelopePoint& p : points) {
+    if (p.give_up_heading != give_up_heading) continue;
     const std::string name = planning::actuator_name(p.actuator);
     if (!out.contains(name)) out[name] = nullptr;
-    if (!p.holds && (out[name].is_null() || p.loss < out[name].get<double>())) out[name] = p.loss;
+    const bool fails = diverged ? p.diverged : !p.holds;
+    if (fails && (out[name].is_null() || p.loss < out[name].get<double>())) out[name] = p.loss;
   }
   return out;
+}
+
+std::string percent(const nlohmann::json& loss) {
+  return loss.is_null() ? "no swept loss"
+                        : std::to_string(std::lround(loss.get<double>() * 100)) + " %";
 }
 
 // Runs the plot script without a shell; true when it exits 0.
@@ -153,7 +163,8 @@ int main(int argc, char** argv) {
       "Sweeps fault size x actuator x onset x the plant's vehicle x noise seed through the closed "
       "loop (amsys-sim's runner, in parallel) and writes DIR/envelope.json and DIR/envelope.png: "
       "where passive fault tolerance holds (no divergence, no limit violation, end-effector back "
-      "within 1 cm within --recover-within s) and the hover-trim feasibility boundary.",
+      "within 1 cm within --recover-within s) and the hover-trim feasibility boundary; with "
+      "--compare-degrade, with the profile's degradation past the boundary on and off.",
       "amsys-envelope"};
   util::CommonOptions common;
   Flags f;
@@ -181,6 +192,10 @@ int main(int argc, char** argv) {
       ->capture_default_str()
       ->check(CLI::PositiveNumber);
   app.add_flag("--no-plot", f.no_plot, "write envelope.json only");
+  app.add_flag("--compare-degrade", f.compare_degrade,
+               "run every point twice, with the profile's degradation past the feasibility "
+               "boundary (give_up_heading, docs/control.md) on and off; envelope.json and "
+               "envelope.png have both");
   util::add_log_option(app, common);
 
   return util::run_main(app, argc, argv, common, [&]() -> int {
@@ -201,10 +216,22 @@ int main(int argc, char** argv) {
 
     const bool tty = isatty(STDERR_FILENO) != 0;
     const auto t0 = std::chrono::steady_clock::now();
-    const std::vector<sim::EnvelopePoint> points = sim::run_envelope(
-        base, nominal, profile, axes, {f.recover_within_s}, f.jobs, [&](std::size_t done) {
-          if (tty) std::fprintf(stderr, "\r%zu / %zu runs", done, axes.size());
-        });
+    // The profile as given; with --compare-degrade also with its degradation the other way.
+    std::vector<control::ControllerProfile> profiles{profile};
+    if (f.compare_degrade) {
+      profiles.push_back(profile);
+      profiles.back().degradation.give_up_heading = !profile.degradation.give_up_heading;
+    }
+    const std::size_t total = axes.size() * profiles.size();
+    std::vector<sim::EnvelopePoint> points;
+    for (const control::ControllerProfile& prof : profiles) {
+      const std::size_t before = points.size();
+      const std::vector<sim::EnvelopePoint> part = sim::run_envelope(
+          base, nominal, prof, axes, {f.recover_within_s}, f.jobs, [&](std::size_t done) {
+            if (tty) std::fprintf(stderr, "\r%zu / %zu runs", before + done, total);
+          });
+      points.insert(points.end(), part.begin(), part.end());
+    }
     const double wall =
         std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     if (tty) std::fputc('\n', stderr);
@@ -216,9 +243,19 @@ int main(int argc, char** argv) {
                 {"vehicle_file", vehicle_file},
                 {"runs", points.size()},
                 {"wall_time_s", wall},
-                {"recover_within_s", f.recover_within_s}};
+                {"recover_within_s", f.recover_within_s},
+                {"give_up_heading", profile.degradation.give_up_heading},
+                {"compare_degrade", f.compare_degrade}};
     j["boundary"] = boundary(nominal, held_pose(base, nominal));
-    j["breaks_at"] = breaks_at(points);
+    const bool given = profile.degradation.give_up_heading;
+    j["breaks_at"] = first_loss(points, given, false);
+    j["diverges_from"] = first_loss(points, given, true);
+    if (f.compare_degrade) {
+      for (const bool on : {true, false}) {
+        j["by_degradation"][on ? "on" : "off"] = {{"breaks_at", first_loss(points, on, false)},
+                                                  {"diverges_from", first_loss(points, on, true)}};
+      }
+    }
     j["points"] = sim::envelope_json(points);
     const std::string json_path = f.out + "/envelope.json";
     std::ofstream(json_path) << j.dump(1) << '\n';
@@ -228,13 +265,18 @@ int main(int argc, char** argv) {
                 holding);
     for (const auto& [name, loss] : j["breaks_at"].items()) {
       const auto& b = j["boundary"][name];
+      std::string says =
+          "breaks at " + percent(loss) + ", diverges from " + percent(j["diverges_from"][name]);
+      if (f.compare_degrade) {
+        const auto& other = j["by_degradation"][given ? "off" : "on"];
+        says += std::string(" (degradation ") + (given ? "off" : "on") + ": " +
+                percent(other["breaks_at"][name]) + ", " + percent(other["diverges_from"][name]) +
+                ")";
+      }
       std::printf(
-          "  %-7s breaks at %s; hover trim within the controller's limits up to %.0f %% "
+          "  %-7s %s; hover trim within the controller's limits up to %.0f %% "
           "(payload %.0f %%), physical limits %.0f %% (payload %.0f %%)\n",
-          name.c_str(),
-          loss.is_null() ? "no swept loss"
-                         : (std::to_string(std::lround(loss.get<double>() * 100)) + " %").c_str(),
-          b["controller_limits"]["no_payload"].get<double>() * 100,
+          name.c_str(), says.c_str(), b["controller_limits"]["no_payload"].get<double>() * 100,
           b["controller_limits"]["payload"].get<double>() * 100,
           b["physical_limits"]["no_payload"].get<double>() * 100,
           b["physical_limits"]["payload"].get<double>() * 100);

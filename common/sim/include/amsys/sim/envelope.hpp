@@ -49,6 +49,7 @@ struct EnvelopePoint {
   std::optional<double> back_within_1cm_s;  // after the onset; nullopt: not by the end
   double ee_rms_m = 0.0;                    // whole run
   bool holds = false;
+  bool give_up_heading = false;  // the profile's degradation (docs/control.md §9.5) was on
 };
 
 // The base scenario with one fault of `loss` on `actuator` at `onset_s` added (none for loss 0).
