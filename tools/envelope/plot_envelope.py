@@ -7,8 +7,8 @@ seed diverged (red without ×: the loop stayed up but missed the recovery criter
 loss for which a hover trim exists within the controller's limits, with the payload (solid) and
 without (dotted), and within the physical limits with the payload (dashed). When the points were
 run with the degradation past the boundary both on and off (amsys-envelope --compare-degrade),
-every row appears twice, "heading kept" (off) and "heading given up" (on), and each title gives
-the first diverging loss of both. Exit 0 ok, 2 bad input.
+every row appears twice, "degradation off" and "degradation on", and each title gives the first
+diverging loss of both. Exit 0 ok, 2 bad input.
 """
 
 import json
@@ -89,15 +89,15 @@ def main(argv):
         def label(key):
             o, v, d = key
             text = f"{o:g} s, {os.path.basename(v).replace('.yaml', '')}"
-            return text if d is None else text + (", heading given up" if d else ", heading kept")
+            return text if d is None else text + (", degradation on" if d else ", degradation off")
 
         ax.set_yticklabels([label(k) for k in rows], fontsize=8)
         if both:
             def first(mode):
                 v = env.get("by_degradation", {}).get(mode, {}).get("diverges_from", {}).get(name)
                 return "none" if v is None else f"{100 * v:.0f} %"
-            ax.set_title(f"{name}: diverges from {first('off')} (heading kept), "
-                         f"{first('on')} (given up)", fontsize=9)
+            ax.set_title(f"{name} diverges from: {first('off')} off, {first('on')} on",
+                         fontsize=9)
         else:
             breaks = env.get("breaks_at", {}).get(name)
             ax.set_title(f"{name}: " + ("holds at every swept loss" if breaks is None
