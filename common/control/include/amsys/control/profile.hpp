@@ -84,7 +84,7 @@ struct ActuatorModelSettings {
 // allocation is eq. (17) exactly.
 struct DegradationSettings {
   bool give_up_heading = false;
-  double engage_after_s = 0.02;   // s of rotor saturation in a row before heading gives way
+  double engage_after_s = 0.03;   // s of rotor saturation in a row before heading gives way
   double heading_return_s = 1.0;  // s from no heading authority to full
 };
 
