@@ -14,7 +14,12 @@ namespace amsys::record {
 
 namespace {
 
-constexpr std::size_t kSlots = 4096;
+// Steps held while their parts come in. The plant paces the loop on truth and measurements only
+// (every kLockstepAckEvery = 3584 steps): the other topics' samples may lag further behind, and a
+// step that runs out of room leaves with the part before (a two-host lockstep run with 4096 slots
+// carried 14658 commands). 8192 leaves them 4608 steps, more than the 3584 of the 512-step pacing
+// before.
+constexpr std::size_t kSlots = 8192;
 // A best-effort status, or the truth of the next step, is given up on after this many newer
 // commands or steps.
 constexpr std::uint64_t kPartLag = 50;
