@@ -4,7 +4,9 @@
 // clock in seconds.
 #include <gtest/gtest.h>
 
+#include <optional>
 #include <string>
+#include <vector>
 
 #include "amsys/model/params.hpp"
 #include "amsys/runtime/health.hpp"
@@ -25,6 +27,30 @@ HealthOptions options() {
 
 bool contains(const std::string& s, const std::string& part) {
   return s.find(part) != std::string::npos;
+}
+
+// The loop as the supervisor hears it, a period every millisecond from t until `until`:
+// measurement, estimate and command, and with `authority` the controller's status saying it.
+void hear_loop(SupervisorNode& node, double& t, double until,
+               std::optional<double> authority = std::nullopt) {
+  for (; t < until; t += 1e-3) {
+    msg::Measurement m{};
+    m.stamp_ns = static_cast<std::int64_t>(t * 1e9);
+    node.on_measurement(m, t, t);
+    node.on_estimate(msg::StateEstimate{}, t, t);
+    node.on_command(msg::ActuatorCommand{}, t, t);
+    if (authority) {
+      msg::ControllerStatus st{};
+      st.heading_authority = *authority;
+      node.on_status(st);
+    }
+  }
+}
+
+std::string joined(const std::vector<std::string>& lines) {
+  std::string all;
+  for (const auto& line : lines) all += line + "\n";
+  return all;
 }
 
 }  // namespace
@@ -210,15 +236,7 @@ TEST(SupervisorSilence, NamesASilentHostAndTheServiceWaitingForItThenThePlantsFa
   SupervisorNode node(model::default_vehicle_params(), o, 0);
   node.set_hosts({"vehicle", "vehicle", "ground", "ground", "ground"});
   double t = 1.0;
-  const auto loop = [&](double until) {
-    for (; t < until; t += 1e-3) {
-      msg::Measurement m{};
-      m.stamp_ns = static_cast<std::int64_t>(t * 1e9);
-      node.on_measurement(m, t, t);
-      node.on_estimate(msg::StateEstimate{}, t, t);
-      node.on_command(msg::ActuatorCommand{}, t, t);
-    }
-  };
+  const auto loop = [&](double until) { hear_loop(node, t, until); };
   node.on_segment(msg::TrajectorySegment{}, t);
   loop(2.0);
   EXPECT_TRUE(node.tick(t).warnings.empty());
@@ -244,8 +262,7 @@ TEST(SupervisorSilence, NamesASilentHostAndTheServiceWaitingForItThenThePlantsFa
   s.missed_deadlines = 42;
   node.on_plant_state(s);
   const SupervisorNode::Report& back = node.tick(t);
-  std::string info;
-  for (const auto& line : back.info) info += line + "\n";
+  const std::string info = joined(back.info);
   EXPECT_TRUE(contains(info, "plant heard again after 0.6")) << info;
   EXPECT_TRUE(contains(info,
                        "failsafe safe descent at plant time 2.020 s, 42 missed command "
@@ -339,18 +356,7 @@ TEST(SupervisorSilence, WithoutHostsNamesTheSilentServices) {
 TEST(SupervisorHeading, ControllerThatGaveUpHeadingIsDegradedWhileItLasts) {
   SupervisorNode node(model::default_vehicle_params(), options(), 0);
   double t = 1.0;
-  const auto loop = [&](double until, double authority) {
-    for (; t < until; t += 1e-3) {
-      msg::Measurement m{};
-      m.stamp_ns = static_cast<std::int64_t>(t * 1e9);
-      node.on_measurement(m, t, t);
-      node.on_estimate(msg::StateEstimate{}, t, t);
-      node.on_command(msg::ActuatorCommand{}, t, t);
-      msg::ControllerStatus st{};
-      st.heading_authority = authority;
-      node.on_status(st);
-    }
-  };
+  const auto loop = [&](double until, double authority) { hear_loop(node, t, until, authority); };
   const auto controller = [](const SupervisorNode::Report& r) -> const msg::Health& {
     return r.health[static_cast<std::size_t>(msg::ServiceId::controller)];
   };
@@ -366,8 +372,7 @@ TEST(SupervisorHeading, ControllerThatGaveUpHeadingIsDegradedWhileItLasts) {
   EXPECT_TRUE(
       contains(controller(given_up).last_error.data(), "heading given up: rotors saturated"))
       << controller(given_up).last_error.data();
-  std::string info;
-  for (const auto& line : given_up.info) info += line + "\n";
+  const std::string info = joined(given_up.info);
   EXPECT_TRUE(contains(info, "controller: degraded - heading given up")) << info;
   // The other services are not affected.
   EXPECT_EQ(given_up.health[static_cast<std::size_t>(msg::ServiceId::plant)].state,

@@ -245,13 +245,23 @@ std::vector<AnyMessage> run_messages() {
   return all;
 }
 
-fs::path recorded_folder() {
-  const fs::path d = fresh_dir("record_layout");
+// Every step written (decimation 1) into d; with the small scenario's events unless told not.
+record::SimLayoutOptions layout_options(const fs::path& d, bool with_scenario = true) {
   record::SimLayoutOptions o;
   o.dir = d.string();
   o.decimation = 1;
-  o.scenario = small_scenario();
-  record::SimLayoutWriter w(o);
+  if (with_scenario) o.scenario = small_scenario();
+  return o;
+}
+
+nlohmann::json read_metrics(const fs::path& d) {
+  std::ifstream metrics(d / "metrics.json");
+  return nlohmann::json::parse(metrics);
+}
+
+fs::path recorded_folder() {
+  const fs::path d = fresh_dir("record_layout");
+  record::SimLayoutWriter w(layout_options(d));
   for (const AnyMessage& m : run_messages()) std::visit([&](const auto& x) { w.on(x); }, m);
   w.finish({{"profile", "test"}, {"seed", 1}, {"noise", false}, {"faults", true}}, 0.3);
   const record::SimLayoutCounts c = w.counts();
@@ -312,8 +322,7 @@ TEST(SimLayout, StepsLeaveInOrderEachWithItsOwnSamples) {
   }
   // The reference pose is FK of [ζ_r, θ = φ = 0]: at rest before the move, the hanging arm.
   EXPECT_NEAR(ref.at(0, "ee_z_r[m]"), 1.0 - 0.06 - 0.07 - 0.15, 1e-9);
-  std::ifstream metrics(d / "metrics.json");
-  const nlohmann::json m = nlohmann::json::parse(metrics);
+  const nlohmann::json m = read_metrics(d);
   EXPECT_EQ(m["steps"], kSteps);
   EXPECT_EQ(m["scenario"], "recorded");
   EXPECT_EQ(m["run"]["recorder"]["steps_with_the_part_before"]["controller_status"], 1);
@@ -355,11 +364,7 @@ void feed_step(record::SimLayoutWriter& w, std::uint64_t k, StepParts parts) {
 // measurement is written with the command (or estimate) before, and counted as such, not lost.
 TEST(SimLayout, APeriodWithoutAFreshCommandOrEstimateIsWrittenAndCountedAsSuch) {
   const fs::path d = fresh_dir("record_no_fresh");
-  record::SimLayoutOptions o;
-  o.dir = d.string();
-  o.decimation = 1;
-  o.scenario = small_scenario();
-  record::SimLayoutWriter w(o);
+  record::SimLayoutWriter w(layout_options(d));
   constexpr std::uint64_t kNoCommand = 40, kNoEstimate = 70, kN = 200;
   for (std::uint64_t k = 0; k < kN; ++k) {
     const bool loop_answers = k >= 5;  // the plant's first 5 steps: the loop not answering yet
@@ -376,8 +381,7 @@ TEST(SimLayout, APeriodWithoutAFreshCommandOrEstimateIsWrittenAndCountedAsSuch) 
   EXPECT_EQ(c.without_truth, 0u) << "nothing was lost";
   EXPECT_EQ(c.carried_command, 2u) << "steps 40 and 70 fly on the command before";
   EXPECT_EQ(c.carried_estimate, 1u);
-  std::ifstream metrics(d / "metrics.json");
-  const nlohmann::json rec = nlohmann::json::parse(metrics)["run"]["recorder"];
+  const nlohmann::json rec = read_metrics(d)["run"]["recorder"];
   EXPECT_EQ(rec["steps_before_first_answer"], 5);
   EXPECT_EQ(rec["steps_without_truth"], 0);
   EXPECT_EQ(rec["steps_with_the_part_before"]["command"], 2);
@@ -387,10 +391,7 @@ TEST(SimLayout, APeriodWithoutAFreshCommandOrEstimateIsWrittenAndCountedAsSuch) 
 // re-send), late when the step went without it.
 TEST(SimLayout, ASampleAfterItsStepIsARepeatOrLate) {
   const fs::path d = fresh_dir("record_repeat");
-  record::SimLayoutOptions o;
-  o.dir = d.string();
-  o.decimation = 1;
-  record::SimLayoutWriter w(o);
+  record::SimLayoutWriter w(layout_options(d, /*with_scenario=*/false));
   constexpr std::uint64_t kNoStatus = 20, kN = 100;  // step 20 leaves once command 70 is in
   for (std::uint64_t k = 0; k < kN; ++k) feed_step(w, k, {true, true, k != kNoStatus});
   // Step 10 is long written: its measurement, estimate and command come again (a re-send), and
@@ -420,19 +421,14 @@ TEST(SimLayout, ASampleAfterItsStepIsARepeatOrLate) {
 // barrier.
 TEST(SimLayout, WallTimeIsFromTheFirstToTheLastTruth) {
   const fs::path d = fresh_dir("record_wall");
-  record::SimLayoutOptions o;
-  o.dir = d.string();
-  o.decimation = 1;
-  o.scenario = small_scenario();
-  record::SimLayoutWriter w(o);
+  record::SimLayoutWriter w(layout_options(d));
   constexpr std::uint64_t kN = 100;
   for (std::uint64_t k = 0; k < kN; ++k) {
     if (k == kN / 2) std::this_thread::sleep_for(std::chrono::milliseconds(30));
     feed_step(w, k, {});
   }
   w.finish({}, 1000.0);  // the recorder's whole run: not what the loop took
-  std::ifstream metrics(d / "metrics.json");
-  const nlohmann::json m = nlohmann::json::parse(metrics);
+  const nlohmann::json m = read_metrics(d);
   const double wall = m["wall_time_s"];
   EXPECT_GE(wall, 0.030);
   EXPECT_LT(wall, 100.0);

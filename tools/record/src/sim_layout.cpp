@@ -7,6 +7,7 @@
 #include "amsys/planning/kinematics.hpp"
 #include "amsys/runtime/convert.hpp"
 #include "amsys/runtime/planner_node.hpp"
+#include "amsys/transport/topics.hpp"
 #include "amsys/util/system.hpp"
 #include "amsys/util/time.hpp"
 
@@ -15,11 +16,14 @@ namespace amsys::record {
 namespace {
 
 // Steps held while their parts come in. The plant paces the loop on truth and measurements only
-// (every kLockstepAckEvery = 3584 steps): the other topics' samples may lag further behind, and a
-// step that runs out of room leaves with the part before (a two-host lockstep run with 4096 slots
-// carried 14658 commands). 8192 leaves them 4608 steps, more than the 3584 of the 512-step pacing
-// before.
+// (every transport::kLockstepAckEvery steps), and a reliable writer keeps the last
+// transport::kLockstepHistoryDepth samples: a part of another topic can lag that far behind
+// the paced steps and still come, so the ring holds both. A step that runs out of room leaves
+// with the part before (a two-host lockstep run with 4096 slots carried 14658 commands).
 constexpr std::size_t kSlots = 8192;
+static_assert(kSlots >= static_cast<std::size_t>(transport::kLockstepAckEvery) +
+                            static_cast<std::size_t>(transport::kLockstepHistoryDepth),
+              "the recorder's ring must outlast the pacing and the writers' history together");
 // A best-effort status, or the truth of the next step, is given up on after this many newer
 // commands or steps.
 constexpr std::uint64_t kPartLag = 50;
