@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <cmath>
 #include <fstream>
+#include <numbers>
 #include <sstream>
 
 #include <Eigen/SVD>
@@ -136,6 +137,36 @@ TEST(Controller, StartsBumplessAtHoverAndHoldsTheHoverInputs) {
     EXPECT_FALSE(o.clipped);
   }
   EXPECT_LT(ctl.output().qdd_des.cwiseAbs().maxCoeff(), 1e-9);
+}
+
+// docs/control.md §9.5: a heading reference whole turns away from the estimated heading is
+// flown as its nearest equivalent (a heading given up for turns is not unwound on its return);
+// within half a turn the reference is taken as it is.
+TEST(Controller, HeadingReferenceWholeTurnsAwayIsTakenTheShortWayRound) {
+  const ControllerProfile p = load_controller_profile(kControllerFile, "tuned");
+  const Vec8 meas = hover_q() + p.estimator.measurement_bias;
+  Controller near(p, model::default_vehicle_params()), turns(p, model::default_vehicle_params());
+  Controller half(p, model::default_vehicle_params());
+  near.reset(hover_q());
+  turns.reset(hover_q());
+  half.reset(hover_q());
+  Vec8 ref = hover_q();
+  ref(model::kPsi) = 0.2;  // 0.2 rad to turn
+  Vec8 ref_turns = ref;
+  ref_turns(model::kPsi) += 2.0 * std::numbers::pi * 3.0;
+  Vec8 ref_other_way = ref;
+  ref_other_way(model::kPsi) = 0.2 - 2.0 * std::numbers::pi;  // the long way round: not taken
+  double max_yaw_torque = 0.0;
+  for (int k = 0; k < 100; ++k) {
+    const ControllerOutput& a = near.step(hold_input(meas, ref, k * 1e-3));
+    const ControllerOutput& b = turns.step(hold_input(meas, ref_turns, k * 1e-3));
+    const ControllerOutput& c = half.step(hold_input(meas, ref_other_way, k * 1e-3));
+    ASSERT_LT((a.u - b.u).cwiseAbs().maxCoeff(), 1e-9) << "step " << k;
+    ASSERT_LT((a.u - c.u).cwiseAbs().maxCoeff(), 1e-9) << "step " << k;
+    max_yaw_torque = std::max(max_yaw_torque, std::abs(a.tau_des(model::kPsi)));
+  }
+  EXPECT_GT(max_yaw_torque, 1e-3) << "the 0.2 rad are turned";
+  EXPECT_LT(max_yaw_torque, 0.1) << "and not three turns";
 }
 
 TEST(Controller, HoldsHoverWhenRotor2Loses30Percent) {

@@ -4,6 +4,7 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <numbers>
 #include <stdexcept>
 
 #include "amsys/model/dynamics.hpp"
@@ -18,6 +19,16 @@ constexpr std::array<int, 6> kZetaAxes = {model::kX,   model::kY,      model::kZ
                                           model::kPsi, model::kTheta1, model::kTheta2};
 // Rows of w = [f_z, τ_ψ, τ_θ, τ_φ] (the rotor block of B6) in q order.
 constexpr std::array<int, 4> kRotorAxes = {model::kZ, model::kPsi, model::kTheta, model::kPhi};
+
+// The heading reference taken the short way round (docs/control.md §9.5): a heading given up for
+// turns returns to the equivalent of its reference nearest to it, not by unwinding the turns.
+// Within half a turn of the heading the reference is used as it is, bit for bit.
+double nearest_heading_reference(double psi_ref, double psi) {
+  constexpr double kTurn = 2.0 * std::numbers::pi;
+  const double e = psi - psi_ref;
+  if (std::abs(e) <= std::numbers::pi) return psi_ref;
+  return psi_ref + kTurn * std::round(e / kTurn);
+}
 
 }  // namespace
 
@@ -370,7 +381,9 @@ const ControllerOutput& Controller::step_from(const ControllerInput& in,
     const int qi = kZetaAxes[j];
     const double rd = p.feedforward ? in.zeta_ref_d(static_cast<Eigen::Index>(j)) : 0.0;
     const double rdd = p.feedforward ? in.zeta_ref_dd(static_cast<Eigen::Index>(j)) : 0.0;
-    run_axis(qi, in.zeta_ref(static_cast<Eigen::Index>(j)), rd, rdd);
+    double r = in.zeta_ref(static_cast<Eigen::Index>(j));
+    if (qi == model::kPsi) r = nearest_heading_reference(r, qm(model::kPsi));
+    run_axis(qi, r, rd, rdd);
   }
 
   // 5. eq. (16): the σ references from the position loop's force request.
