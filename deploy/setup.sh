@@ -29,7 +29,7 @@ packages=(
   libeigen3-dev libspdlog-dev libcli11-dev libyaml-cpp-dev nlohmann-json3-dev
   libgtest-dev libgmock-dev libbenchmark-dev
   libfastrtps-dev fastddsgen cyclonedds-dev cyclonedds-tools libssl-dev
-  python3 python3-matplotlib iproute2 procps
+  python3 python3-matplotlib python3-yaml iproute2 procps  # python3-yaml: tools/bench/soak.py, tune_robust.py
   stress-ng  # tools/bench/latency-vs-ddsperf.sh --load: a CPU hog per core, bounded
   nftables openssh-client openssh-server
 )

@@ -278,7 +278,7 @@ profiles:
     actuator_model:            # what the controller is told (docs/control.md §10)
       rotor_lag_ms: 45         # one nominal rotor time constant, between the 25 ms spin-up and 50 ms braking it is built for; 37.5 (the mean) left 15-20 deg less phase on z and theta with the plant's braking lag
       servo_lag_ms: 0          # the servos are taken as fast
-      attitude_lag_ms: 100     # x, y: the closed attitude loop as a 100 ms lag in their design model; x-theta cascade phase margin 29 deg (amsys-design, cascade_outer_margins_with_actuator)
+      attitude_lag_ms: 120     # x, y: the closed attitude loop as a 120 ms lag in their design model (100 before the search of docs/control.md §10.4); outer cascade phase margin 34 deg with lag and delay (amsys-design, cascade_outer_margins_with_actuator)
       loop_delay_periods: 5    # sensor + command delay the estimate is predicted over and the DOb's force is delayed by
     axes:
       x:
@@ -299,7 +299,7 @@ profiles:
         beta:    3       # as x
       z:
         mn:      1.2     # CHANGED from 2: the true mass; with Mn = 2 and the lag model the loop kept 19 deg without plant lag
-        dob:     50      # CHANGED from 14.5: the rotor-3 fault dropped z by 26 mm with 14.5 (with Mn = M the DOb can be fast: 66 deg, 22 with lag and delay)
+        dob:     100     # CHANGED from 14.5 (50 before the search of docs/control.md §10.4): the rotor-3 fault dropped z by 26 mm with 14.5; with Mn = M the DOb can be fast (69 deg without lag, 23 with lag and delay)
         pole:    22      # alpha + 2 beta
         terms:   6       # Table 1 b
         horizon: 70      # Table 1 Tp, s
@@ -307,44 +307,44 @@ profiles:
         beta:    6       # CHANGED from 5: faster return after the rotor faults
       psi:
         mn:      0.02    # CHANGED from 0.5: the true yaw inertia; Mn = 0.5 (25x M) left no phase with the lag (amsys-design)
-        dob:     20      # CHANGED from 0.695: with Mn = M the DOb can be fast
-        pole:    14      # alpha + 2 beta
+        dob:     12      # CHANGED from 0.695 (20 before the search of docs/control.md §10.4): with Mn = M the DOb can be fast
+        pole:    13      # alpha + 2 beta
         terms:   6       # Table 1 b
         horizon: 70      # Table 1 Tp, s
         alpha:   10      # Table 1 alpha_mpc_zeta, 1/s
-        beta:    2       # CHANGED from 5: 42 deg of phase with lag and delay
+        beta:    1.5     # CHANGED from 5 (2 before the search): 47 deg of phase with lag and delay
       theta:
         mn:      0.016   # as tuned: about the true roll/pitch inertia
-        dob:     250     # CHANGED from 60: the lag model slows the rejection of a rotor fault; a faster DOb wins it back (30 deg with lag and delay, 36 without)
-        pole:    45      # alpha + 2 beta
+        dob:     340     # CHANGED from 60 (250 before the search of docs/control.md §10.4): the lag model slows the rejection of a rotor fault; a faster DOb wins it back (28 deg with lag and delay, 36 without)
+        pole:    47      # alpha + 2 beta
         terms:   6       # Table 1 b
         horizon: 70      # Table 1 Tp, s
         alpha:   15      # Table 1 alpha_mpc_sigma, 1/s
-        beta:    15      # CHANGED from 10: the 4-state design with beta 10 let the rotor-3 fault tilt the body by 0.05 rad
+        beta:    16      # CHANGED from 10 (15 before the search): the 4-state design with beta 10 let the rotor-3 fault tilt the body by 0.05 rad
       phi:
         mn:      0.016   # as theta
-        dob:     250     # as theta
-        pole:    45      # as theta
+        dob:     340     # as theta
+        pole:    47      # as theta
         terms:   6       # Table 1 b
         horizon: 70      # Table 1 Tp, s
         alpha:   15      # Table 1 alpha_mpc_sigma, 1/s
-        beta:    15      # as theta
+        beta:    16      # as theta
       theta1:
         mn:      0.003   # CHANGED from 0.005: near the link's own inertia (0.0028), so the DOb loop crosses over at 54 rad/s instead of 176 (delay margin 13 ms with lag and delay, amsys-design)
         dob:     100     # as tuned
-        pole:    18      # alpha + 2 beta
+        pole:    22      # alpha + 2 beta
         terms:   6       # Table 1 b
         horizon: 70      # Table 1 Tp, s
         alpha:   10      # Table 1 alpha_mpc_zeta, 1/s
-        beta:    4       # CHANGED from 10: with beta 10 the arm kept swinging 20-40 mrad with the body after the rotor faults under the lag (recovery 8.9 s on seed 2, never on inertia-plus-30); 4 recovers in < 1.5 s
+        beta:    6       # CHANGED from 10 (4 before the search of docs/control.md §10.4): with beta 10 the arm kept swinging 20-40 mrad with the body after the rotor faults under the lag (recovery 8.9 s on seed 2, never on inertia-plus-30)
       theta2:
         mn:      0.0012  # CHANGED from 0.005: near the link's own inertia (0.0010); with 0.005 the loop crossed over at 494 rad/s (delay margin 3.1 ms)
         dob:     100     # as tuned
-        pole:    18      # alpha + 2 beta
+        pole:    20      # alpha + 2 beta
         terms:   6       # Table 1 b
         horizon: 70      # Table 1 Tp, s
         alpha:   10      # Table 1 alpha_mpc_zeta, 1/s
-        beta:    4       # CHANGED from 10: with beta 10 the arm kept swinging 20-40 mrad with the body after the rotor faults under the lag (recovery 8.9 s on seed 2, never on inertia-plus-30); 4 recovers in < 1.5 s
+        beta:    5       # CHANGED from 10 (4 before the search): as theta1
     degradation:               # past the feasibility boundary (docs/control.md §9.5)
       give_up_heading: true    # rotors outside [0, 6] N: the yaw torque gives way first, thrust and roll/pitch kept
       engage_after_s: 0.03     # s of saturation in a row first: transients stay with the last guard (up to 24 ms on held-out/payload-300g.yaml, 1 step with robust on paper.yaml); 0.05 lost rotor1 -50 % at hover

@@ -85,3 +85,11 @@ if(TARGET amsys_sim)
     LIBS amsys_sim TIMEOUT 120)
   target_compile_definitions(test_control_degrade PRIVATE AMSYS_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 endif()
+
+# tools/bench/tune_robust.py (the search of docs/control.md §10.4) at a CI size.
+if(TARGET amsys-sim AND TARGET amsys-design AND NOT AMSYS_SANITIZE)  # a tool test, as TOOL
+  add_test(NAME TuneRobust.SearchesFliesItsGoalsAndRefusesBadInput
+    COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/tune_robust.sh ${PROJECT_SOURCE_DIR} ${CMAKE_BINARY_DIR})
+  set_tests_properties(TuneRobust.SearchesFliesItsGoalsAndRefusesBadInput PROPERTIES
+    LABELS control TIMEOUT 120)
+endif()

@@ -58,7 +58,7 @@ TEST(RobustProfile, HoldsThePaperScenarioWithRotorLagAndLoopDelay) {
   const sim::Metrics m = run_lagged("robust");
   EXPECT_FALSE(m.diverged) << m.divergence_reason;
   EXPECT_EQ(m.limit_violation_steps, 0u);
-  EXPECT_LT(m.overall.ee_rms_m, 0.01);  // 5.4 mm (docs/control.md §9.2)
+  EXPECT_LT(m.overall.ee_rms_m, 0.01);  // 5.5 mm (docs/control.md §9.2)
   EXPECT_GT(m.simulated_s, 69.9);       // the whole 70 s were flown
 }
 
