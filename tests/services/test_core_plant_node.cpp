@@ -11,9 +11,12 @@
 #include <cstdio>
 #include <limits>
 #include <memory>
+#include <string>
 
 #include "amsys/model/dynamics.hpp"
+#include "amsys/model/params.hpp"
 #include "amsys/runtime/plant_node.hpp"
+#include "amsys/runtime/service_options.hpp"
 #include "core_loop.hpp"
 
 using namespace amsys;
@@ -582,4 +585,27 @@ TEST(PlantNodeFailsafe, DescendsSlowlyAndLevelWithPayloadAndRotorFaults) {
   EXPECT_LT(d.max_joint_dev, 0.05);
   EXPECT_LT(d.max_yaw_rate, 0.1);
   EXPECT_TRUE(d.limits_ok);
+}
+
+// The plant's log line of what the controller is not told: the plant's own vehicle only when it
+// is another file (the same file by another path is not), each unmodelled effect by its values.
+TEST(DescribePlantEffects, NamesOnlyWhatThePlantDoesThatTheControllerIsNotTold) {
+  const std::string dir = std::string(AMSYS_SOURCE_DIR) + "/deploy/config/";
+  const model::VehicleParams nominal = model::load_vehicle_params(dir + "vehicle.yaml");
+  const model::VehicleParams same_by_another_path =
+      model::load_vehicle_params(dir + "vehicles/../vehicle.yaml");
+  const model::VehicleParams heavy =
+      model::load_vehicle_params(dir + "vehicles/heavy-battery.yaml");
+  model::PlantOptions none;
+  EXPECT_EQ(runtime::describe_plant_effects(none, nominal, nominal), "");
+  EXPECT_EQ(runtime::describe_plant_effects(none, same_by_another_path, nominal), "");
+  EXPECT_EQ(runtime::describe_plant_effects(none, heavy, nominal),
+            "plant vehicle " + dir + "vehicles/heavy-battery.yaml");
+  model::PlantOptions lagged;
+  lagged.lag.rotor_up_s = 0.025;
+  lagged.lag.rotor_down_s = 0.05;
+  lagged.sensor_delay_steps = 2;
+  lagged.command_delay_steps = 3;
+  EXPECT_EQ(runtime::describe_plant_effects(lagged, nominal, nominal),
+            "rotor lag 25/50 ms, delay 2+3 periods (measurement+command)");
 }

@@ -1,6 +1,7 @@
 #include "amsys/runtime/service_options.hpp"
 
 #include <cstdio>
+#include <filesystem>
 #include <sstream>
 #include <thread>
 
@@ -76,11 +77,25 @@ PlantEffectOverrides PlantEffectFlags::overrides() const {
   return o;
 }
 
+namespace {
+
+// Two vehicle sources name the same file when their canonical paths are equal (a relative and an
+// absolute path, a symlink); "built-in" and files that do not exist compare as written.
+bool same_source(const std::string& a, const std::string& b) {
+  if (a == b) return true;
+  std::error_code ea, eb;
+  const std::filesystem::path ca = std::filesystem::canonical(a, ea);
+  const std::filesystem::path cb = std::filesystem::canonical(b, eb);
+  return !ea && !eb && ca == cb;
+}
+
+}  // namespace
+
 std::string describe_plant_effects(const model::PlantOptions& p, const model::VehicleParams& truth,
                                    const model::VehicleParams& nominal) {
   std::ostringstream out;
   const char* sep = "";
-  if (truth.source != nominal.source) {
+  if (!same_source(truth.source, nominal.source)) {
     out << sep << "plant vehicle " << truth.source;
     sep = ", ";
   }
