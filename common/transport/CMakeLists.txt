@@ -12,8 +12,11 @@ add_library(amsys_transport
   src/security.cpp
   src/rtps_guard.cpp
   src/fastdds_backend.cpp
-  src/cyclonedds_backend.cpp)
+  src/cyclonedds_backend.cpp
+  src/cyclonedds_receive_check.c)
 target_include_directories(amsys_transport PUBLIC include)
+# Cyclone's ddsi headers need GNU C (inline asm in its atomics).
+set_source_files_properties(src/cyclonedds_receive_check.c PROPERTIES COMPILE_OPTIONS "-std=gnu11")
 target_compile_options(amsys_transport PRIVATE ${AMSYS_WARNINGS})
 target_link_libraries(amsys_transport
   PUBLIC amsys_util nlohmann_json::nlohmann_json

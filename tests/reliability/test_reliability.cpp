@@ -647,12 +647,11 @@ TEST(Reliability, BadContentOnEveryInputTopicIsRefusedAndTheLoopFliesOn) {
 // mutations of the services' own traffic (captured first) and random ones. What must hold: no
 // service crashes (each one stops cleanly, exit 0, when the run is over), and the vehicle stays
 // safe: no command outside the limits is applied, and if the commands stop the plant's failsafe
-// flies. Whether the loop itself survives is printed, and asserted with `loop_must_survive`: a
-// mutated datagram can carry a genuine writer's id with a sequence number far ahead, after which
-// that writer's real samples look old to their readers (plain RTPS has no message authentication;
-// DDS Security adds it). The Fast DDS services refuse such datagrams; on Cyclone DDS the loop may
-// be cut and the failsafe take over (docs/reliability.md).
-void fuzz_the_flying_loop(int domain, const std::string& vendor, bool loop_must_survive) {
+// flies. And the loop itself flies on: a mutated datagram can carry a genuine writer's id with a
+// sequence number far ahead, after which that writer's real samples would look old to their
+// readers (plain RTPS has no message authentication; DDS Security adds it), and the services of
+// both vendors refuse such datagrams before their vendor parses them (docs/reliability.md).
+void fuzz_the_flying_loop(int domain, const std::string& vendor) {
   auto obs = observer(domain);
   Flight f(*obs);
   const test::Vendors all{vendor, vendor, vendor, vendor, vendor, {}};
@@ -680,9 +679,7 @@ void fuzz_the_flying_loop(int domain, const std::string& vendor, bool loop_must_
   const bool descended = system.log_has("plant", "failsafe safe descent");
   std::printf("the loop %s\n",
               descended ? "was cut: the plant flew the safe descent" : "flew on through the burst");
-  if (loop_must_survive) {
-    EXPECT_FALSE(descended) << "the burst cut the loop\n" << system.log_tails();
-  }
+  EXPECT_FALSE(descended) << "the burst cut the loop\n" << system.log_tails();
   ASSERT_EQ(fuzz.exit_code, 0) << fuzz.out;
   EXPECT_NE(fuzz.out.find("sent 3000 datagrams"), std::string::npos) << fuzz.out;
   for (const char* name : {"plant", "estimator", "planner", "controller", "supervisor"}) {
@@ -690,13 +687,8 @@ void fuzz_the_flying_loop(int domain, const std::string& vendor, bool loop_must_
                                             << system.log_tails();
   }
   EXPECT_TRUE(system.log_has("plant", "stopped at t=")) << "the plant did not run to its end";
-  // Never applied: anything outside the vehicle's physical limits (the plant refuses it). Within
-  // them, the controller's limits (Table 1: rotors 6 N) are asserted where forged samples are
-  // refused (the Fast DDS services): a Cyclone DDS plant cannot tell a forged command within the
-  // physical limits from its controller's (plain RTPS has no message authentication; DDS
-  // Security adds it). One fresh-clone CI run counted 23 values outside Table 1 on Cyclone DDS;
-  // whether the plant applied them or the observer took forged truth samples is not known
-  // (docs/reliability.md, "Malformed datagrams on the wire").
+  // Never applied: anything outside the vehicle's physical limits (the plant refuses it), nor
+  // outside the controller's limits (Table 1: rotors 6 N), which only forged commands could carry.
   const model::VehicleParams vehicle =
       model::load_vehicle_params(test::scenario_path("deploy/config/vehicle.yaml"));
   std::uint64_t applied_outside = 0, above_table1 = 0;
@@ -716,22 +708,20 @@ void fuzz_the_flying_loop(int domain, const std::string& vendor, bool loop_must_
   std::printf("applied: largest rotor input %.3f N; %llu values outside Table 1's limits\n",
               max_rotor, static_cast<unsigned long long>(above_table1));
   EXPECT_EQ(applied_outside, 0u) << "applied outside the vehicle's physical limits";
-  if (loop_must_survive) {
-    EXPECT_EQ(above_table1, 0u) << "applied outside the controller's limits";
-  }
+  EXPECT_EQ(above_table1, 0u) << "applied outside the controller's limits";
 }
 
 TEST(Reliability, MalformedRtpsDatagramsOnEveryPortCrashNoCycloneDdsServiceNorApplyBadCommands) {
-  fuzz_the_flying_loop(126, "cyclonedds", false);
+  fuzz_the_flying_loop(126, "cyclonedds");
 }
 
 // With the Fast DDS 2.9 of Debian, a datagram whose statistics submessage (0x80, which eProsima
 // participants append to their messages) is not the last or has another length aborts the
 // receiving process (an assert in the library). The services' Fast DDS participants drop such
 // datagrams before Fast DDS parses them, and those whose sequence numbers jump far ahead of their
-// writer's (amsys/transport/rtps_guard.hpp): on Fast DDS the loop must fly on through the burst.
+// writer's (amsys/transport/rtps_guard.hpp), as the Cyclone DDS services do.
 TEST(Reliability, MalformedRtpsDatagramsOnEveryPortCrashNoFastDdsServiceNorApplyBadCommands) {
-  fuzz_the_flying_loop(127, "fastdds", true);
+  fuzz_the_flying_loop(127, "fastdds");
 }
 
 // --- the recorder killed -------------------------------------------------------------------------

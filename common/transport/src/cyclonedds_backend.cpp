@@ -1,10 +1,12 @@
 // Cyclone DDS (C API) backend. The only file that includes Cyclone headers, with the generated
 // amsys.h; the message mapping for this vendor is the AMSYS_MESSAGES expansion below.
 #include <dds/dds.h>
+#include <spdlog/spdlog.h>
 #include <unistd.h>
 
 #include <algorithm>
 #include <mutex>
+#include <string>
 
 #include "amsys/transport/security.hpp"
 #include "amsys/transport/transport.hpp"
@@ -12,7 +14,26 @@
 #include "backend_common.hpp"
 #include "copy_fields.hpp"
 #include "cyclonedds/amsys.h"
+#include "cyclonedds_receive_check.h"
 #include "net.hpp"
+#include "receive_check.hpp"
+
+// The check of every datagram the Cyclone DDS participants of this process read
+// (cyclonedds_receive_check.c): one for the process, as its domains' sockets are.
+extern "C" int amsys_cyclone_datagram_refused(const unsigned char* data, size_t size,
+                                              const unsigned char* address, uint32_t port,
+                                              int32_t kind) {
+  static amsys::transport::detail::ReceiveCheck check("cyclonedds");
+  return check.passes(data, size,
+                      [&] {
+                        if (kind != 1) return std::string("a non-IPv4 sender");  // UDPv4
+                        return std::to_string(address[12]) + "." + std::to_string(address[13]) +
+                               "." + std::to_string(address[14]) + "." +
+                               std::to_string(address[15]) + ":" + std::to_string(port);
+                      })
+             ? 0
+             : 1;
+}
 
 namespace amsys::transport::detail {
 namespace {
@@ -173,6 +194,13 @@ class CycloneParticipant {
         checked(dds_create_participant(static_cast<dds_domainid_t>(config.domain), qos.q, nullptr),
                 config.security.keystore.empty() ? "dds_create_participant"
                                                  : "dds_create_participant (DDS Security)");
+    // The receive check, as Fast DDS's (docs/reliability.md): not with DDS Security, whose
+    // message authentication refuses forged datagrams itself.
+    if (!security && amsys_cyclone_check_receive(participant_) <= 0) {
+      spdlog::warn(
+          "cyclonedds: the receive check could not be put in front of the domain's "
+          "sockets; malformed datagrams reach Cyclone DDS unchecked");
+    }
     std::lock_guard lock(process_mutex());
     ++live_count();
     if (security) secure_seen() = true;

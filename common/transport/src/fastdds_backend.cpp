@@ -30,7 +30,6 @@
 #include <sstream>
 #include <utility>
 
-#include "amsys/transport/rtps_guard.hpp"
 #include "amsys/transport/security.hpp"
 #include "amsys/transport/transport.hpp"
 #include "amsys/util/system.hpp"
@@ -38,6 +37,7 @@
 #include "copy_fields.hpp"
 #include "fastdds/amsysPubSubTypes.h"
 #include "net.hpp"
+#include "receive_check.hpp"
 
 namespace amsys::transport::detail {
 namespace {
@@ -62,24 +62,6 @@ AMSYS_MESSAGES(AMSYS_F_MAPPING)
 struct FastType {
   MessageOps ops;
   fdds::TopicDataType* (*make_type)();
-};
-
-// Counts what is dropped and says when to log it: the first one, then at most every 5 s (one
-// thread wins each 5 s).
-class ThrottledCount {
- public:
-  // The count with this drop, and whether to log it now.
-  std::pair<std::uint64_t, bool> add(std::int64_t now_ns) {
-    const std::uint64_t n = count_.fetch_add(1) + 1;
-    std::int64_t last = last_ns_.load();
-    const bool log = (n == 1 || now_ns - last >= 5'000'000'000) &&
-                     last_ns_.compare_exchange_strong(last, now_ns);
-    return {n, log};
-  }
-
- private:
-  std::atomic<std::uint64_t> count_{0};
-  std::atomic<std::int64_t> last_ns_{0};
 };
 
 // Logs a sample dropped because it did not deserialize.
@@ -264,30 +246,16 @@ class GuardedUdpTransport final : public ftr::ChainingTransport {
 
   void receive(ftr::TransportReceiverInterface* next, const rtps::octet* buffer, std::uint32_t size,
                const rtps::Locator_t& local, const rtps::Locator_t& remote) override {
-    const std::int64_t now = util::monotonic_ns();
-    std::string_view why = rtps_drop_reason(buffer, size);
-    if (why.empty() && sequences_.refuses(buffer, size, now)) why = "sequence";
-    if (why.empty()) {
+    if (check_.passes(buffer, size, [&] {
+          return rtps::IPLocator::ip_to_string(remote) + ":" + std::to_string(remote.port);
+        })) {
       next->OnDataReceived(buffer, size, local, remote);
-      return;
-    }
-    if (const auto [n, log] = dropped_.add(now); log) {
-      spdlog::warn("fastdds: dropped a malformed datagram from {} ({}); {} so far",
-                   rtps::IPLocator::ip_to_string(remote) + ":" + std::to_string(remote.port),
-                   why == "gap"        ? "a GAP of more than 2^20 samples, which would keep the "
-                                         "receive thread busy for a long time"
-                   : why == "sequence" ? "a sequence number far ahead of its writer's, which "
-                                         "would make its readers drop the real samples"
-                                       : "a statistics submessage that would abort Fast DDS's "
-                                         "receiver",
-                   n);
     }
   }
 
  private:
   GuardedUdpDescriptor descriptor_;
-  SequenceGuard sequences_;
-  ThrottledCount dropped_;
+  ReceiveCheck check_{"fastdds"};
 };
 
 ftr::TransportInterface* GuardedUdpDescriptor::create_transport() const {
