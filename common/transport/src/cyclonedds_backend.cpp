@@ -23,14 +23,16 @@
 extern "C" int amsys_cyclone_datagram_refused(const unsigned char* data, size_t size,
                                               const unsigned char* address, uint32_t port,
                                               int32_t kind) {
-  static amsys::transport::detail::ReceiveCheck check("cyclonedds");
-  return check.passes(data, size,
-                      [&] {
-                        if (kind != 1) return std::string("a non-IPv4 sender");  // UDPv4
-                        return std::to_string(address[12]) + "." + std::to_string(address[13]) +
-                               "." + std::to_string(address[14]) + "." +
-                               std::to_string(address[15]) + ":" + std::to_string(port);
-                      })
+  // Never destroyed: Cyclone's receive threads run until the process's last moment (its domains
+  // are deleted at exit, after static objects), and call this to the end.
+  static auto* const check = new amsys::transport::detail::ReceiveCheck("cyclonedds");
+  return check->passes(data, size,
+                       [&] {
+                         if (kind != 1) return std::string("a non-IPv4 sender");  // UDPv4
+                         return std::to_string(address[12]) + "." + std::to_string(address[13]) +
+                                "." + std::to_string(address[14]) + "." +
+                                std::to_string(address[15]) + ":" + std::to_string(port);
+                       })
              ? 0
              : 1;
 }
