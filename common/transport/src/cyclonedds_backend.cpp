@@ -1,5 +1,6 @@
-// Cyclone DDS (C API) backend. The only file that includes Cyclone headers, with the generated
-// amsys.h; the message mapping for this vendor is the AMSYS_MESSAGES expansion below.
+// Cyclone DDS (C API) backend. With cyclonedds_receive_check.c (Cyclone's ddsi headers, in C) the
+// only file that includes Cyclone headers, with the generated amsys.h; the message mapping for
+// this vendor is the AMSYS_MESSAGES expansion below.
 #include <dds/dds.h>
 #include <spdlog/spdlog.h>
 #include <unistd.h>

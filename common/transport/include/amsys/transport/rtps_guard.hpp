@@ -1,6 +1,7 @@
 #pragma once
-// A check of received RTPS datagrams, made before Fast DDS parses them (docs/reliability.md,
-// "Malformed datagrams on the wire"). No DDS types: it reads bytes only.
+// A check of received RTPS datagrams, made before the vendor (Fast DDS, or Cyclone DDS without DDS
+// Security) parses them (docs/reliability.md, "Malformed datagrams on the wire"). No DDS types: it
+// reads bytes only.
 #include <array>
 #include <cstddef>
 #include <cstdint>
