@@ -147,8 +147,11 @@ def evaluate(pool, sim, config, profile, folder, reference_rms, margin, clip_wei
     results = list(pool.map(fly, jobs))
     score = 0.0
     rows = []
+    lag_max = []
     for (name, _, lagged), r in zip(plan, results):
         rows.append((name, r))
+        if lagged and r is not None:
+            lag_max.append(r["max_cm"])
         if r is None or r["diverged"]:
             score += 100.0
             continue
@@ -161,8 +164,21 @@ def evaluate(pool, sim, config, profile, folder, reference_rms, margin, clip_wei
         elif reference_rms:
             score += max(0.0, r["rms_mm"] / reference_rms - (1 + 0.10 * (1 - margin))) * 20
     # Tie-break towards margin: the mean of the lagged maxima.
-    lag_max = [r["max_cm"] for (n, _, lag), r in zip(plan, results) if lag and r]
     return score, (sum(lag_max) / len(lag_max) if lag_max else 99.0), rows
+
+
+def write_profiles(profiles, name, profile, path):
+    """The profiles file with `name` replaced by `profile`, written to `path`."""
+    doc = copy.deepcopy(profiles)
+    doc["profiles"][name] = profile
+    with open(path, "w") as f:
+        yaml.safe_dump(doc, f, sort_keys=False)
+
+
+def changed(start, best):
+    """The searched gains whose value differs between two profiles, by their dotted path."""
+    return {".".join(path): get_in(best, path) for path, _, _ in BOUNDS
+            if get_in(best, path) != get_in(start, path)}
 
 
 def table(rows, reference_rms):
@@ -228,26 +244,22 @@ def main():
     with concurrent.futures.ThreadPoolExecutor(max_workers=2) as pool:
         ref = fly((sim, a.config, a.reference, [], os.path.join(a.out, "reference")))
         reference_rms = ref["rms_mm"] if ref else 0.0
-        best_profile = profiles["profiles"][a.profile]
+        start_profile = profiles["profiles"][a.profile]
+        best_profile = start_profile
         best = evaluate(pool, sim, a.config, a.profile, os.path.join(a.out, "start"), reference_rms,
                         a.margin, a.clip_weight)
-        best_changes = {}
         # A candidate keeps at least the starting profile's smallest phase margin in each case: the
         # paper scenario alone does not see a loop that lost its margin (held-out scenarios do).
-        floors = margins_of(design, a.config, a.profile)
-        if a.min_phase:
-            floors = dict(zip(MARGIN_CASES, a.min_phase))
+        floors = (dict(zip(MARGIN_CASES, a.min_phase)) if a.min_phase
+                  else margins_of(design, a.config, a.profile))
         print("start: score %.3f, mean lagged max %.2f cm; smallest phase margins %s" % (
             best[0], best[1], {k: round(v, 1) for k, v in floors.items()}), flush=True)
         for i in range(a.count):
             p, changes = candidate(best_profile, rng, a.spread)
             if not changes:
                 continue
-            doc = copy.deepcopy(profiles)
-            doc["profiles"][a.profile] = p
             path = os.path.join(a.out, "candidate.yaml")
-            with open(path, "w") as f:
-                yaml.safe_dump(doc, f, sort_keys=False)
+            write_profiles(profiles, a.profile, p, path)
             have = margins_of(design, path, a.profile)
             if any(have[k] < floors[k] for k in floors):
                 continue
@@ -255,15 +267,12 @@ def main():
                            a.margin, a.clip_weight)
             if got[:2] < best[:2]:
                 best, best_profile = got, p
-                best_changes.update(changes)
                 print("%d: score %.3f, mean lagged max %.2f cm, %s" % (i, got[0], got[1], changes),
                       flush=True)
-    doc = copy.deepcopy(profiles)
-    doc["profiles"][a.profile] = best_profile
-    with open(os.path.join(a.out, "best.yaml"), "w") as f:
-        yaml.safe_dump(doc, f, sort_keys=False)
+    write_profiles(profiles, a.profile, best_profile, os.path.join(a.out, "best.yaml"))
     print()
-    print("best: score %.3f (0: every goal met); changed: %s" % (best[0], best_changes or "none"))
+    print("best: score %.3f (0: every goal met); changed: %s" % (
+        best[0], changed(start_profile, best_profile) or "none"))
     print(table(best[2], reference_rms))
     print("profiles file with it: %s" % os.path.join(a.out, "best.yaml"))
 
